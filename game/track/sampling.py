@@ -1,0 +1,100 @@
+"""Adaptive sampling of one segment by length and curvature (SPEC §3.7).
+
+The curve is first measured on a cached fine grid (length, curvature, roll rate); samples are
+then placed so that each interval covers at most 2 m and at most a few degrees of turning of
+the frame, and the curve is evaluated exactly at those parameters.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bezier import bernstein, end_directions, fine_basis
+from .model import TrackError
+
+MAX_SPACING = 1.8  # metres; SPEC allows 2, the margin absorbs the fine grid's error
+TURN_STEP = np.radians(4.0)  # frame turning per interval
+MIN_SPACING = 0.05  # metres: bounds the sample count near very tight spots
+CUSP_SPEED = 1e-7  # |dP/dt| relative to the control polygon length
+
+
+@dataclass
+class SegmentSamples:
+    t: np.ndarray  # (n,)
+    position: np.ndarray  # (n, 3)
+    tangent: np.ndarray  # (n, 3) unit
+    roll: np.ndarray  # (n,) radians
+    width: np.ndarray  # (n,)
+    s: np.ndarray  # (n,) arc length from the segment start
+    length: float
+
+
+def _fine_count(polygon_length: float) -> int:
+    # Enough fine points that a fine interval spans a few metres at most.
+    need = polygon_length / 3.0
+    for count in (48, 96, 192, 384, 768, 1536):
+        if count >= need:
+            return count
+    return 3072
+
+
+def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
+    """Samples of one segment; ctrl is (order, 5): x, y, z, roll (degrees), width."""
+    pos = ctrl[:, :3]
+    polygon = float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum())
+    if polygon <= 1e-9:
+        raise TrackError(f"{where}: zero length (all its points coincide)")
+    order = len(ctrl)
+    t_f, b0, b1, b2 = fine_basis(order, _fine_count(polygon))
+    d1 = b1 @ ctrl
+    dp = d1[:, :3]
+    speed = np.sqrt(np.einsum("ij,ij->i", dp, dp))
+    interior_min = speed[1:-1].min() if len(speed) > 2 else speed.min()
+    if interior_min < CUSP_SPEED * polygon:
+        raise TrackError(f"{where}: the curve stops and folds back on itself (a cusp)")
+
+    # Arc length on the fine grid (trapezoid rule).
+    dt = t_f[1] - t_f[0]
+    s_f = np.concatenate(([0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * dt)))
+    length = float(s_f[-1])
+
+    # Turning of the frame per metre: curvature plus roll rate.
+    d2p = (b2 @ pos) if order > 2 else np.zeros_like(dp)
+    safe = np.maximum(speed, CUSP_SPEED * polygon)
+    curv = np.linalg.norm(np.cross(dp, d2p), axis=1) / safe**3
+    roll_rate = np.abs(np.radians(d1[:, 3])) / safe
+    density = np.maximum(1.0 / MAX_SPACING, (curv + roll_rate) / TURN_STEP)
+    density = np.minimum(density, 1.0 / MIN_SPACING)
+    phi = np.concatenate(([0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(s_f))))
+    n_int = max(1, int(np.ceil(phi[-1])))
+    t = np.interp(np.linspace(0.0, phi[-1], n_int + 1), phi, t_f)
+    t[0], t[-1] = 0.0, 1.0
+
+    basis = bernstein(order - 1, t)
+    values = basis @ ctrl
+    dbasis = (order - 1) * bernstein(order - 2, t) if order > 1 else None
+    deriv = dbasis @ np.diff(pos, axis=0)
+    norms = np.sqrt(np.einsum("ij,ij->i", deriv, deriv))
+    tangent = np.empty_like(deriv)
+    ok = norms > CUSP_SPEED * polygon
+    tangent[ok] = deriv[ok] / norms[ok, None]
+    if not ok[1:-1].all():
+        raise TrackError(f"{where}: the curve stops and folds back on itself (a cusp)")
+    if not ok.all():  # a handle on top of its joint: the derivative vanishes at that end
+        first, last = end_directions(pos)
+        if not ok[0]:
+            tangent[0] = first
+        if not ok[-1]:
+            tangent[-1] = last
+    s = np.interp(t, t_f, s_f)
+    return SegmentSamples(
+        t=t,
+        position=values[:, :3],
+        tangent=tangent,
+        roll=np.radians(values[:, 3]),
+        width=values[:, 4],
+        s=s,
+        length=length,
+    )

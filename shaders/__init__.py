@@ -1,0 +1,1 @@
+"""GLSL 330 core shader sources, shipped as package data."""

@@ -1,0 +1,1 @@
+"""The shipped tracks, as package data."""
