@@ -154,10 +154,10 @@ class TrackGeometry:
 
     def _joint_steepness(self) -> np.ndarray:
         """steep[j] for joint j at the start of segment j (open ends count as level)."""
-        out = np.zeros(len(self.segments), dtype=bool)
-        for j, g in enumerate(self.segments):
-            if self._joint_pair(j) is not None:
-                out[j] = abs(g.samples.tangent[0, 1]) > frames.SIN45
+        ty = np.fromiter((g.samples.tangent[0, 1] for g in self.segments), float)
+        out = np.abs(ty) > frames.SIN45
+        if not self.closed:
+            out[0] = False
         return out
 
     def _windows(self, frame_dirty: set[int], steep: np.ndarray) -> list[list[int]] | None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .sweep import _STRIP, EDGE_KIND, RING, TRIS_PER_INTERVAL
+from .vec import cross, norm
 
 
 @dataclass
@@ -31,36 +32,40 @@ class Chunk:
 _STRIP_KIND = np.repeat(EDGE_KIND, 2)
 
 
+
 def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarray) -> list[Chunk]:
     """Cut one segment's swept rings (n, RING, 3) into chunks about one width long."""
     n = len(rings)
     # Chunk coordinate: arc length measured in track widths; one chunk per unit, rounded.
-    ds = np.diff(s)
     w_mid = 0.5 * (width[1:] + width[:-1])
-    c = np.concatenate(([0.0], np.cumsum(ds / w_mid)))
+    c = np.concatenate(([0.0], np.cumsum(np.diff(s) / w_mid)))
     count = max(1, int(round(c[-1])))
     mid = 0.5 * (c[1:] + c[:-1])
-    chunk_of_interval = np.minimum((mid / max(c[-1], 1e-12) * count).astype(int), count - 1)
+    chunk_of_interval = np.minimum((mid * (count / max(c[-1], 1e-12))).astype(int), count - 1)
     bounds = np.flatnonzero(np.diff(chunk_of_interval)) + 1
     starts = np.concatenate(([0], bounds))
     ends = np.concatenate((bounds, [n - 1]))
+
+    # All triangles of the segment at once; chunks take slices (views, no copies).
     flat = rings.reshape(-1, 3)
-    tri_local = _STRIP  # triangle template of one interval, indices into two rings
+    idx = ((np.arange(n - 1) * RING)[:, None, None] + _STRIP[None]).reshape(-1, 3)
+    a, b, cc = flat[idx[:, 0]], flat[idx[:, 1]], flat[idx[:, 2]]
+    nrm = cross(b - a, cc - a)
+    nrm /= np.maximum(norm(nrm), 1e-300)[:, None]
+    kind = np.tile(_STRIP_KIND, n - 1)
+
+    # Bounding spheres from each chunk's box (rings i0..i1 inclusive): they hold every vertex.
+    ring_lo, ring_hi = rings.min(axis=1), rings.max(axis=1)
+    lo = np.minimum(np.minimum.reduceat(ring_lo, starts), ring_lo[ends])
+    hi = np.maximum(np.maximum.reduceat(ring_hi, starts), ring_hi[ends])
+    centers = 0.5 * (lo + hi)
+    radii = 0.5 * norm(hi - lo)
     out = []
-    for i0, i1 in zip(starts.tolist(), ends.tolist(), strict=True):
-        verts = flat[i0 * RING : (i1 + 1) * RING]
-        lo, hi = verts.min(axis=0), verts.max(axis=0)
-        center = 0.5 * (lo + hi)
-        radius = float(np.sqrt(((verts - center) ** 2).sum(axis=1).max()))
-        idx = ((np.arange(i1 - i0) * RING)[:, None, None] + tri_local[None]).reshape(-1, 3)
-        a, b, cc = verts[idx[:, 0]], verts[idx[:, 1]], verts[idx[:, 2]]
-        nrm = np.cross(b - a, cc - a)
-        lens = np.linalg.norm(nrm, axis=1)
-        nrm /= np.maximum(lens, 1e-300)[:, None]
+    for j, (i0, i1) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
+        t0, t1 = i0 * TRIS_PER_INTERVAL, i1 * TRIS_PER_INTERVAL
         out.append(Chunk(
-            segment=segment, first_ring=i0, last_ring=i1,
-            tri_start=i0 * TRIS_PER_INTERVAL, tri_count=(i1 - i0) * TRIS_PER_INTERVAL,
-            center=center, radius=radius, a=a, b=b, c=cc, normal=nrm,
-            kind=np.tile(_STRIP_KIND, i1 - i0), s0=float(s[i0]), s1=float(s[i1]),
+            segment=segment, first_ring=i0, last_ring=i1, tri_start=t0, tri_count=t1 - t0,
+            center=centers[j], radius=float(radii[j]), a=a[t0:t1], b=b[t0:t1], c=cc[t0:t1],
+            normal=nrm[t0:t1], kind=kind[t0:t1], s0=float(s[i0]), s1=float(s[i1]),
         ))  # fmt: skip
     return out

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .model import TrackError
+from .vec import cross, norm
 
 SIN45 = float(np.sqrt(0.5))
 
@@ -47,16 +48,16 @@ def _cone_reference(tangent: np.ndarray, pole: float) -> np.ndarray:
     c = pole * ty
     k = 1.0 / (1.0 + c)
     ref = np.stack((1.0 - tx * tx * k, -pole * tx, -tx * tz * k), axis=1)
-    return ref / np.linalg.norm(ref, axis=1)[:, None]
+    return ref / norm(ref)[:, None]
 
 
 def _signed_angle(a: np.ndarray, b: np.ndarray, axis: np.ndarray) -> np.ndarray:
-    return np.arctan2(_dot(np.cross(a, b), axis), _dot(a, b))
+    return np.arctan2(_dot(cross(a, b), axis), _dot(a, b))
 
 
 def _rotate(ref: np.ndarray, theta: np.ndarray, axis: np.ndarray) -> np.ndarray:
     """Turn ref (⟂ axis) about axis by theta."""
-    return ref * np.cos(theta)[:, None] + np.cross(axis, ref) * np.sin(theta)[:, None]
+    return ref * np.cos(theta)[:, None] + cross(axis, ref) * np.sin(theta)[:, None]
 
 
 def _twist_steps(tangent: np.ndarray, pos: np.ndarray, ref: np.ndarray) -> np.ndarray:
@@ -160,7 +161,7 @@ def base_frames_cyclic(tangent: np.ndarray, pos: np.ndarray):
 
 def apply_roll(tangent: np.ndarray, base_right: np.ndarray, roll: np.ndarray):
     """Final (right, up): roll turns the frame about T (U' = U cos r + R sin r)."""
-    base_up = np.cross(base_right, tangent)
+    base_up = cross(base_right, tangent)
     c, s = np.cos(roll)[:, None], np.sin(roll)[:, None]
     up = base_up * c + base_right * s
     right = base_right * c - base_up * s

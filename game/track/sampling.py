@@ -13,6 +13,7 @@ import numpy as np
 
 from .bezier import bernstein, end_directions, fine_basis
 from .model import TrackError
+from .vec import cross, norm
 
 MAX_SPACING = 1.8  # metres; SPEC allows 2, the margin absorbs the fine grid's error
 TURN_STEP = np.radians(4.0)  # frame turning per interval
@@ -63,7 +64,7 @@ def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
     # Turning of the frame per metre: curvature plus roll rate.
     d2p = (b2 @ pos) if order > 2 else np.zeros_like(dp)
     safe = np.maximum(speed, CUSP_SPEED * polygon)
-    curv = np.linalg.norm(np.cross(dp, d2p), axis=1) / safe**3
+    curv = norm(cross(dp, d2p)) / safe**3
     roll_rate = np.abs(np.radians(d1[:, 3])) / safe
     density = np.maximum(1.0 / MAX_SPACING, (curv + roll_rate) / TURN_STEP)
     density = np.minimum(density, 1.0 / MIN_SPACING)
