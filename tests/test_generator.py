@@ -256,7 +256,8 @@ def test_incremental_rebuild_equals_a_fresh_build(tr, data):
         p = tr.points[i]
         p.roll += data.draw(st.floats(-20, 20))
         p.width = min(200.0, max(1.0, p.width + data.draw(st.floats(-2, 2))))
-        if 0 < seg.index(i) < len(seg) - 1 and len(seg) >= 5 and seg.index(i) not in (1, len(seg) - 2):
+        j = seg.index(i)
+        if len(seg) >= 5 and 2 <= j <= len(seg) - 3:  # interior, not a handle: G1 stays
             dy = data.draw(st.floats(-3, 3))
             p.pos = (p.pos[0], p.pos[1] + dy, p.pos[2])
         geom.rebuild(set(tr.segments_of_point(i)))

@@ -58,6 +58,34 @@ def fine_basis(order: int, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return t, b0, b1, b2
 
 
+LATTICE = 8192  # parameter lattice: t = i / LATTICE
+
+
+@lru_cache(maxsize=32)
+def lattice_basis(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bases of value and first derivative at every lattice parameter, cached per order.
+
+    Evaluating the curve at lattice parameters is then a row gather and one matrix product,
+    for any set of parameters: the sampler places its samples on this lattice.
+    """
+    t = np.arange(LATTICE + 1) / LATTICE
+    n = order - 1
+    b0 = bernstein(n, t)
+    d1 = np.zeros((n, order))
+    d1[np.arange(n), np.arange(n)] = -1.0
+    d1[np.arange(n), np.arange(1, n + 1)] = 1.0
+    b1 = n * bernstein(n - 1, t) @ d1
+    b0.setflags(write=False)
+    b1.setflags(write=False)
+    return b0, b1
+
+
+def evaluate_lattice(ctrl: np.ndarray, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Values and first derivatives at t = index / LATTICE."""
+    b0, b1 = lattice_basis(len(ctrl))
+    return b0[index] @ ctrl, b1[index] @ ctrl
+
+
 def end_directions(pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit directions leaving the first and arriving at the last control point.
 

@@ -68,7 +68,7 @@ class TrackGeometry:
         return [c for g in self.segments for c in g.chunks]
 
     def rebuild(self, dirty: Iterable[int] | None) -> set[int]:
-        """Rebuild the given segments (None: everything). Returns the segments whose mesh changed."""
+        """Rebuild the given segments (None: everything); returns the segments re-meshed."""
         n = len(self.track.segments)
         if dirty is None or n != len(self.segments):
             return self._build_all()

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bezier import bernstein, end_directions, fine_basis
+from .bezier import LATTICE, end_directions, evaluate_lattice, fine_basis
 from .model import TrackError
 from .vec import cross, norm
 
@@ -35,10 +35,10 @@ class SegmentSamples:
 def _fine_count(polygon_length: float) -> int:
     # Enough fine points that a fine interval spans a few metres at most.
     need = polygon_length / 3.0
-    for count in (48, 96, 192, 384, 768, 1536):
+    for count in (65, 129, 257, 513, 1025, 2049):
         if count >= need:
             return count
-    return 3072
+    return 4097
 
 
 def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
@@ -73,10 +73,12 @@ def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
     t = np.interp(np.linspace(0.0, phi[-1], n_int + 1), phi, t_f)
     t[0], t[-1] = 0.0, 1.0
 
-    basis = bernstein(order - 1, t)
-    values = basis @ ctrl
-    dbasis = (order - 1) * bernstein(order - 2, t) if order > 1 else None
-    deriv = dbasis @ np.diff(pos, axis=0)
+    # Snap to the parameter lattice (1/8192 of the segment): exact curve points from a cached
+    # basis. A very long segment with a tight spot could snap two samples together: drop those.
+    index = np.unique(np.rint(t * LATTICE).astype(np.intp))
+    t = index / LATTICE
+    values, deriv_all = evaluate_lattice(ctrl, index)
+    deriv = deriv_all[:, :3]
     norms = np.sqrt(np.einsum("ij,ij->i", deriv, deriv))
     tangent = np.empty_like(deriv)
     ok = norms > CUSP_SPEED * polygon

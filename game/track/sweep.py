@@ -103,7 +103,9 @@ class Mesh:
             np.concatenate([m.normals for m in meshes]),
             np.concatenate([m.uv for m in meshes]),
             np.concatenate([m.material for m in meshes]),
-            np.concatenate([m.indices + np.uint32(o) for m, o in zip(meshes, offsets, strict=True)]),
+            np.concatenate(
+                [m.indices + np.uint32(o) for m, o in zip(meshes, offsets, strict=True)]
+            ),
         )
 
 

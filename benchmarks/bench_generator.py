@@ -1,0 +1,132 @@
+"""Generator benchmark: `python benchmarks/bench_generator.py [TRACK]`.
+
+Measures, in the same run and on the same data:
+- rebuilding one segment of order 4 and of order 8 inside the default track,
+- building the whole default track,
+against the original 2012 algorithm (benchmarks/original.py: recursive De Casteljau per sample
+and the per-sample quaternion nudge) with the same number of samples, and curve evaluation
+against the `bezier` library's `evaluate_multi`. Prints a table of medians and ratios, and
+whether the targets of issue 2 hold.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from benchmarks.original import original_segment  # noqa: E402
+from game.track import bezier  # noqa: E402
+from game.track.build import TrackGeometry  # noqa: E402
+from game.track.model import TrackPoint  # noqa: E402
+from game.track.trackfile import load_track  # noqa: E402
+from tests.track_strategies import elevate  # noqa: E402
+
+
+def median_ms(fn, repeat: int, warmup: int = 3) -> float:
+    for _ in range(warmup):
+        fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times) * 1e3
+
+
+def with_order(track, k: int, order: int):
+    """A copy of track whose segment k is degree-elevated to `order` (the same curve)."""
+    tr = track.copy()
+    seg = tr.segments[k]
+    ctrl = elevate(tr.segment_controls(k), order)
+    new_ids = []
+    for row in ctrl[1:-1]:
+        tr.points.append(TrackPoint(tuple(float(v) for v in row[:3]), float(row[3]),
+                                    float(row[4])))  # fmt: skip
+        new_ids.append(len(tr.points) - 1)
+    tr.segments[k] = [seg[0], *new_ids, seg[-1]]
+    # the old interior points are no longer used: keep the track valid by reusing them last
+    unused = set(seg[1:-1])
+    remap, points = {}, []
+    for i, p in enumerate(tr.points):
+        if i not in unused:
+            remap[i] = len(points)
+            points.append(p)
+    tr.points = points
+    tr.segments = [[remap[i] for i in s] for s in tr.segments]
+    tr.checkpoints = [remap[i] for i in tr.checkpoints]
+    return tr
+
+
+def pick_cubic(track) -> int:
+    return next(k for k, s in enumerate(track.segments) if len(s) == 4)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("track", nargs="?", default=str(ROOT / "tracks" / "default.trk"))
+    ap.add_argument("--repeat", type=int, default=200)
+    args = ap.parse_args()
+    track = load_track(args.track)
+    rows = []
+
+    k = pick_cubic(track)
+    for order in (4, 8):
+        tr = track if order == 4 else with_order(track, k, order)
+        geom = TrackGeometry(tr)
+        ours = median_ms(lambda geom=geom: geom.rebuild({k}), args.repeat)
+        ctrl = tr.segment_controls(k)
+        samples = len(geom.segments[k].samples.t) - 1
+        base = median_ms(lambda ctrl=ctrl, n=samples: original_segment(ctrl, n), 5, 1)
+        rows.append((f"one segment, order {order} ({samples + 1} samples)", ours, base,
+                     "original", ours <= 0.5))  # fmt: skip
+
+    geom = TrackGeometry(track)
+    ours = median_ms(lambda: TrackGeometry(track), max(10, args.repeat // 10))
+    counts = [len(g.samples.t) - 1 for g in geom.segments]
+    ctrls = [track.segment_controls(i) for i in range(len(track.segments))]
+
+    def original_all():
+        for c, n in zip(ctrls, counts, strict=True):
+            original_segment(c, n)
+
+    base = median_ms(original_all, 3, 0)
+    rows.append((f"whole track ({geom.length:.0f} m, {sum(counts)} samples)", ours, base,
+                 "original", ours <= 50.0))  # fmt: skip
+
+    import bezier as bezier_lib
+
+    t = np.arange(0, bezier.LATTICE + 1, 32)  # 257 lattice parameters
+    for order in (4, 8):
+        ctrl = np.random.default_rng(order).uniform(-100, 100, (order, 5))
+        curve = bezier_lib.Curve(np.asfortranarray(ctrl.T), degree=order - 1)
+        params = t / bezier.LATTICE
+        assert np.allclose(bezier.evaluate_lattice(ctrl, t)[0].T, curve.evaluate_multi(params))
+        ours = median_ms(lambda ctrl=ctrl: bezier.evaluate_lattice(ctrl, t), args.repeat * 5)
+        base = median_ms(lambda c=curve, p=params: c.evaluate_multi(p), args.repeat * 5)
+        rows.append((f"curve evaluation, order {order}, 257 params", ours, base,
+                     "bezier.evaluate_multi", ours <= base))  # fmt: skip
+
+    print(f"{'case':<44} {'ours ms':>10} {'baseline ms':>12} {'speed-up':>9}  baseline")
+    ok = True
+    for name, ours, base, label, target in rows:
+        speed = base / ours
+        if label == "original":
+            target = target and speed >= 100
+        ok &= target
+        print(f"{name:<44} {ours:>10.4f} {base:>12.4f} {speed:>8.1f}x  {label}"
+              f"  {'ok' if target else 'MISSES TARGET'}")  # fmt: skip
+    print("targets: one segment <= 0.5 ms, whole track <= 50 ms, >= 100x the original, "
+          "curve evaluation no slower than bezier:", "all met" if ok else "NOT met")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

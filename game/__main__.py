@@ -1,0 +1,7 @@
+"""`python -m game` does what the `gforce` command does."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

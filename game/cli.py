@@ -1,0 +1,176 @@
+"""The `gforce` command line (SPEC §4). Exit codes: 0 success, 1 bad input, 2 usage error.
+
+Heavy modules (pygame, OpenGL) are imported only by the commands that open a window, so
+`check`, `export` and `drive` run headless and start fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import resources
+
+
+class UsageError(Exception):
+    pass
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 1280x720, got {text!r}") from None
+    if not (160 <= w <= 16384 and 120 <= h <= 16384):
+        raise argparse.ArgumentTypeError(f"size {w}x{h} is out of range")
+    return w, h
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number of at least 1, got {value}")
+    return value
+
+
+def _window_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("track", nargs="?", help="track file (default: the default circuit)")
+    p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH")
+    p.add_argument("--fullscreen", action="store_true")
+    p.add_argument("--offscreen", action="store_true", help="no visible window (tests)")
+    p.add_argument("--frames", type=_positive, metavar="N", help="quit after N frames")
+    p.add_argument("--autopilot", action="store_true", help="the autopilot drives")
+    p.add_argument("--stats", metavar="FILE", help="write frame times and laps as JSON")
+    p.add_argument("--screenshot", metavar="FILE", help="save the last frame as PNG")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="gforce",
+        description="GForce: build Bezier race tracks and race them against the clock.",
+    )
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND")
+    _window_options(sub.add_parser("play", help="race a track in the window"))
+    _window_options(sub.add_parser("edit", help="open a track in the editor"))
+    p = sub.add_parser("check", help="validate track files")
+    p.add_argument("tracks", nargs="+", metavar="TRACK")
+    p = sub.add_parser("export", help="write a track's mesh (.obj, .glb) or centre line (.json)")
+    p.add_argument("track", metavar="TRACK")
+    p.add_argument("-o", "--output", required=True, metavar="OUT")
+    p = sub.add_parser("drive", help="the autopilot races a track headless")
+    p.add_argument("track", metavar="TRACK")
+    p.add_argument("--laps", type=_positive, default=1, metavar="N")
+    p.add_argument("--boost", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--trace", metavar="FILE", help="write every physics step as CSV")
+    p = sub.add_parser("install-desktop", help="add GForce to the desktop menu")
+    p.add_argument("--uninstall", action="store_true", help="remove the menu entry and icon")
+    return ap
+
+
+def cmd_check(paths: list[str]) -> int:
+    from .track.build import TrackGeometry
+    from .track.model import TrackError
+    from .track.trackfile import load_track_with_warnings
+    from .track.verify import check_track
+
+    bad = 0
+    for path in paths:
+        try:
+            track, warnings = load_track_with_warnings(path)
+            for w in warnings:
+                print(f"warning: {w}", file=sys.stderr)
+            geom = TrackGeometry(track)
+            problems = check_track(geom)
+        except TrackError as err:
+            problems = [str(err) if str(err).startswith(path) else f"{path}: {err}"]
+        else:
+            problems = [f"{path}: {p}" for p in problems]
+        if problems:
+            bad += 1
+            for p in problems:
+                print(p, file=sys.stderr)
+        else:
+            kind = "circuit" if track.closed else "point-to-point"
+            print(f"{path}: ok ({track.name!r}, {kind}, {geom.length:.0f} m, "
+                  f"{len(track.segments)} segments)")  # fmt: skip
+    return 1 if bad else 0
+
+
+def cmd_export(track_path: str, out: str) -> int:
+    from .track.build import TrackGeometry
+    from .track.export import export_track
+    from .track.model import TrackError
+    from .track.trackfile import load_track
+
+    if Path(out).suffix.lower() not in (".obj", ".glb", ".json"):
+        raise UsageError(f"unknown export format for {out!r}: use .obj, .glb or .json")
+    try:
+        geom = TrackGeometry(load_track(track_path))
+        export_track(geom, out)
+    except TrackError as err:
+        msg = str(err)
+        print(msg if msg.startswith(track_path) else f"{track_path}: {msg}", file=sys.stderr)
+        return 1
+    except OSError as err:
+        print(f"{out}: cannot write: {err.strerror or err}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_window(args: argparse.Namespace, mode: str) -> int:
+    from .app import run_app
+
+    track = args.track or str(resources.default_track())
+    return run_app(
+        track_path=track,
+        mode=mode,
+        size=args.size,
+        fullscreen=args.fullscreen,
+        offscreen=args.offscreen,
+        frames=args.frames,
+        autopilot=args.autopilot,
+        stats_path=args.stats,
+        screenshot_path=args.screenshot,
+        track_given=args.track is not None,
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv:
+        argv = ["play"]
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: 2 for usage errors, 0 for --help
+        return int(exc.code or 0)
+    try:
+        if args.command == "check":
+            return cmd_check(args.tracks)
+        if args.command == "export":
+            return cmd_export(args.track, args.output)
+        if args.command == "drive":
+            from .drive import run_drive
+
+            return run_drive(args.track, laps=args.laps, boost=args.boost, json_out=args.json,
+                             trace_path=args.trace)  # fmt: skip
+        if args.command == "install-desktop":
+            from .desktop import install, uninstall
+
+            return uninstall() if args.uninstall else install()
+        return cmd_window(args, args.command or "play")
+    except UsageError as err:
+        parser.print_usage(sys.stderr)
+        print(f"gforce: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

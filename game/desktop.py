@@ -1,0 +1,143 @@
+"""`gforce install-desktop`: a freedesktop menu entry and an icon the project draws itself."""
+
+from __future__ import annotations
+
+import os
+import shlex
+import shutil
+import struct
+import subprocess
+import sys
+import zlib
+from pathlib import Path
+
+import numpy as np
+
+ENTRY_NAME = "gforce.desktop"
+ICON_NAME = "gforce"
+ICON_SIZE = 256
+
+
+def data_home() -> Path:
+    return Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
+
+
+def entry_path() -> Path:
+    return data_home() / "applications" / ENTRY_NAME
+
+
+def icon_path() -> Path:
+    return data_home() / "icons" / "hicolor" / f"{ICON_SIZE}x{ICON_SIZE}" / "apps" / "gforce.png"
+
+
+def launch_command() -> list[str]:
+    """The command that starts the installed game: the `gforce` script beside this Python."""
+    script = Path(sys.executable).parent / "gforce"
+    if script.exists():
+        return [str(script)]
+    found = shutil.which("gforce")
+    if found:
+        return [str(Path(found).resolve())]
+    return [sys.executable, "-m", "game"]
+
+
+def desktop_entry(command: list[str]) -> str:
+    # Exec quoting rules of the Desktop Entry spec are those of a shell for plain paths.
+    exec_line = " ".join(shlex.quote(c) for c in command).replace("%", "%%")
+    return "\n".join([
+        "[Desktop Entry]",
+        "Type=Application",
+        "Version=1.4",
+        "Name=GForce",
+        "GenericName=Racing Game",
+        "Comment=Build race tracks with loops and corkscrews, then race them against the clock",
+        f"Exec={exec_line}",
+        f"Icon={ICON_NAME}",
+        "Terminal=false",
+        "Categories=Game;ActionGame;",
+        "Keywords=racing;race;track;editor;loop;",
+        "StartupNotify=true",
+        "",
+    ])  # fmt: skip
+
+
+def icon_pixels(size: int = ICON_SIZE) -> np.ndarray:
+    """(size, size, 4) uint8: a banked loop of road with a checkered band on a night-blue tile."""
+    y, x = (np.mgrid[0:size, 0:size] + 0.5) / size * 2 - 1
+    img = np.zeros((size, size, 4))
+    # rounded square tile with a vertical gradient
+    corner = np.maximum(np.abs(x), np.abs(y))
+    rounded = np.hypot(np.maximum(np.abs(x) - 0.72, 0), np.maximum(np.abs(y) - 0.72, 0))
+    tile = (corner <= 0.92) & (rounded <= 0.2)
+    sky = np.stack((0.08 + 0.1 * (1 - y), 0.12 + 0.18 * (1 - y), 0.3 + 0.25 * (1 - y)), -1)
+    img[..., :3] = sky
+    img[..., 3] = tile
+    # the loop: an ellipse ring tilted like a banked turn
+    u, v = x * 0.9 + y * 0.25, y * 1.15 - x * 0.1
+    r = np.hypot(u, v * 1.25)
+    road = (r > 0.42) & (r < 0.66)
+    edge = road & ((r < 0.45) | (r > 0.63))
+    img[road, :3] = (0.22, 0.23, 0.26)
+    img[edge, :3] = (0.95, 0.95, 0.95)
+    # orange racing line and a checkered start band
+    line = road & (np.abs(r - 0.54) < 0.018)
+    img[line, :3] = (1.0, 0.55, 0.1)
+    band = road & (np.abs(u + 0.05) < 0.09) & (v > 0)
+    checks = ((np.floor((u + 1) * 22) + np.floor((r) * 22)) % 2) == 0
+    img[band & checks, :3] = (1, 1, 1)
+    img[band & ~checks, :3] = (0.05, 0.05, 0.05)
+    img[~tile] = 0
+    return (np.clip(img, 0, 1) * 255).astype(np.uint8)
+
+
+def png_bytes(rgba: np.ndarray) -> bytes:
+    h, w, _ = rgba.shape
+    raw = np.concatenate((np.zeros((h, 1), np.uint8), rgba.reshape(h, w * 4)), axis=1).tobytes()
+
+    def chunk(tag: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
+
+    header = struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 9))
+            + chunk(b"IEND", b""))  # fmt: skip
+
+
+def _write(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def _refresh_menu() -> None:
+    tool = shutil.which("update-desktop-database")
+    if tool:
+        subprocess.run([tool, str(entry_path().parent)], capture_output=True, check=False)
+
+
+def install() -> int:
+    try:
+        _write(icon_path(), png_bytes(icon_pixels()))
+        _write(entry_path(), desktop_entry(launch_command()).encode("utf-8"))
+    except OSError as err:
+        print(f"{err.filename or data_home()}: cannot write: {err.strerror}", file=sys.stderr)
+        return 1
+    _refresh_menu()
+    print(f"installed {entry_path()} and {icon_path()}")
+    return 0
+
+
+def uninstall() -> int:
+    removed = []
+    for path in (entry_path(), icon_path()):
+        try:
+            path.unlink()
+            removed.append(str(path))
+        except FileNotFoundError:
+            pass
+        except OSError as err:
+            print(f"{path}: cannot remove: {err.strerror}", file=sys.stderr)
+            return 1
+    _refresh_menu()
+    print("removed " + (" and ".join(removed) if removed else "nothing (not installed)"))
+    return 0

@@ -1,0 +1,460 @@
+"""The track file format `gforce-track` version 1 (SPEC §2): load, save, canonical text.
+
+Loading never shows a traceback and never hangs: the size and point limits are checked before
+parsing, JSON nesting is bounded, and every problem becomes one `TrackError` line
+`source: place: what`. Saving is atomic and keeps the previous file as `NAME.trk.bak`.
+"""
+
+from __future__ import annotations
+
+import codecs
+import contextlib
+import errno
+import json
+import os
+import re
+import secrets
+import shutil
+import stat
+from pathlib import Path
+from typing import NoReturn
+
+from game.track.model import MAX_POINTS, Track, TrackError, TrackPoint
+from game.track.validate import POINT_KEYS, TRACK_KEYS, clean_text, show, validate
+
+FORMAT = "gforce-track"
+VERSION = 1
+MAX_FILE_BYTES = 16 * 1024 * 1024
+MAX_DEPTH = 32  # the format itself needs 4 levels (object, points, point, pos); extras get more
+MAX_INT_DIGITS = 20  # no meaningful integer in a track file is longer than this
+
+# A JSON \u escape of a surrogate: only then can a parsed string hold an unpaired surrogate.
+_SURROGATE_ESCAPE = re.compile(rb"\\u[dD][89abAB]")
+_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
+class _BadNumber:
+    """Stands in for a number the format refuses, so the error can name where it was."""
+
+    __slots__ = ("text", "why")
+
+    def __init__(self, text: str, why: str) -> None:
+        self.text, self.why = text, why
+
+    def __repr__(self) -> str:
+        return self.text if len(self.text) <= 24 else self.text[:20] + "…"
+
+
+class _DuplicateKeys(dict):
+    """A JSON object that repeated a key; refused once its place is known."""
+
+    duplicate: str = ""
+
+
+def _fail(source: str, place: str, what: str) -> NoReturn:
+    raise TrackError(f"{source}: {place}: {what}")
+
+
+# --- loading --------------------------------------------------------------------------------
+def loads_track(data: bytes | str, source: str = "<string>") -> tuple[Track, list[str]]:
+    """Parses track file text; returns (track, warnings) or raises a one-line TrackError."""
+    source = clean_text(str(source))
+    try:
+        return _loads(data, source)
+    except TrackError:
+        raise
+    except RecursionError:
+        raise TrackError(f"{source}: nested too deeply") from None
+    except MemoryError:
+        raise TrackError(f"{source}: too large to load") from None
+    except Exception as e:  # the promise is one line for any input, even if a check is missing
+        what = clean_text(f"{type(e).__name__}: {e}")[:200]
+        raise TrackError(f"{source}: cannot be read ({what})") from None
+
+
+def _loads(data: bytes | str, source: str) -> tuple[Track, list[str]]:
+    raw = _as_bytes(data, source)
+    if len(raw) > MAX_FILE_BYTES:
+        raise TrackError(f"{source}: larger than the limit of 16 MiB, not loaded")
+    if raw.count(b'"pos"') > MAX_POINTS:  # cheap: refuses a huge point list before parsing it
+        _fail(source, "points", f"more than {MAX_POINTS} points, not loaded")
+    doc = _parse_json(_decode(raw, source), source)
+    _check_format(doc, source)
+    problem = _scan(doc, check_strings=_SURROGATE_ESCAPE.search(raw) is not None)
+    if problem:
+        _fail(source, *problem)
+    track = _build(doc, source)
+    try:
+        warnings = validate(track)
+    except TrackError as e:
+        raise TrackError(f"{source}: {e}") from None
+    return track, [f"{source}: {w}" for w in warnings] + _unknown_key_warnings(track, source)
+
+
+def _as_bytes(data: object, source: str) -> bytes:
+    if isinstance(data, str):
+        if len(data) > MAX_FILE_BYTES:  # each character takes at least one byte
+            raise TrackError(f"{source}: larger than the limit of 16 MiB, not loaded")
+        try:
+            return data.encode("utf-8")
+        except UnicodeEncodeError as e:
+            raise TrackError(
+                f"{source}: character {e.start}: unpaired surrogate, not valid text"
+            ) from None
+    if isinstance(data, (bytes, bytearray, memoryview)):
+        return bytes(data)
+    raise TrackError(f"{source}: track data must be text or bytes, got {type(data).__name__}")
+
+
+def _decode(raw: bytes, source: str) -> str:
+    skip = len(codecs.BOM_UTF8) if raw.startswith(codecs.BOM_UTF8) else 0  # Windows editors
+    try:
+        return raw[skip:].decode("utf-8")
+    except UnicodeDecodeError as e:
+        at = e.start + skip
+        line = raw.count(b"\n", 0, at) + 1
+        raise TrackError(f"{source}: byte {at} (line {line}): not valid UTF-8") from None
+
+
+def _parse_json(text: str, source: str) -> object:
+    if not text.strip():
+        raise TrackError(f"{source}: empty file, not a track")
+    try:
+        return json.loads(
+            text,
+            parse_constant=_refuse_constant,
+            parse_float=_parse_float,
+            parse_int=_parse_int,
+            object_pairs_hook=_make_object,
+        )
+    except json.JSONDecodeError as e:
+        where = f"line {e.lineno} column {e.colno}"
+        raise TrackError(f"{source}: {where}: not valid JSON: {e.msg}") from None
+    except RecursionError:
+        raise TrackError(f"{source}: nested too deeply (more than {MAX_DEPTH} levels)") from None
+
+
+def _refuse_constant(text: str) -> _BadNumber:
+    return _BadNumber(text, "numbers must be finite")
+
+
+def _parse_float(text: str) -> float | _BadNumber:
+    x = float(text)
+    if x in (float("inf"), float("-inf")):
+        return _BadNumber(text, "too large, numbers must be finite")
+    return x
+
+
+def _parse_int(text: str) -> int | _BadNumber:
+    if len(text) > MAX_INT_DIGITS + 1:  # +1 for a sign; also avoids int()'s digit limit error
+        return _BadNumber(text, "too large")
+    return int(text)
+
+
+def _make_object(pairs: list[tuple[str, object]]) -> dict:
+    obj = dict(pairs)
+    if len(obj) == len(pairs):
+        return obj
+    dup = _DuplicateKeys(obj)
+    seen: set[str] = set()
+    for key, _ in pairs:
+        if key in seen:
+            dup.duplicate = key
+            break
+        seen.add(key)
+    return dup
+
+
+# --- structure ------------------------------------------------------------------------------
+def _check_format(doc: object, source: str) -> None:
+    if not isinstance(doc, dict):
+        _fail(source, "top level", f"must be a JSON object {{...}}, got {show(doc)}")
+    if "format" not in doc:
+        _fail(source, "format", "required key missing: not a GForce track file")
+    if doc["format"] != FORMAT:
+        _fail(source, "format", f'must be "{FORMAT}", got {show(doc["format"])}')
+    if "version" not in doc:
+        _fail(source, "version", "required key missing")
+    version = doc["version"]
+    if type(version) is not int:
+        _fail(source, "version", f"must be the integer {VERSION}, got {show(version)}")
+    if version > VERSION:
+        raise TrackError(
+            f"{source}: version {version} is newer than this GForce understands ({VERSION})"
+        )
+    if version < VERSION:
+        _fail(source, "version", f"must be {VERSION}, got {version}")
+
+
+def _place_of(place: str, key: str | int) -> str:
+    """`points[3].pos`-style place of a child; odd keys are quoted so the line stays readable."""
+    if isinstance(key, int):
+        return f"{place}[{key}]"
+    if key.isidentifier():
+        return f"{place}.{key}" if place else key
+    return f"{place}[{show(key)}]"
+
+
+def _scan(doc: object, check_strings: bool) -> tuple[str, str] | None:
+    """The first nesting, duplicate-key, number or text problem anywhere, as (place, what).
+
+    Iterative, so depth is bounded by MAX_DEPTH and not by Python's stack.
+    """
+    stack: list[tuple[object, str, int]] = [(doc, "", 1)]
+    while stack:
+        value, place, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            return place, f"nested too deeply (more than {MAX_DEPTH} levels)"
+        if isinstance(value, dict):
+            if isinstance(value, _DuplicateKeys):
+                return place or "top level", f"duplicate key {show(value.duplicate)}"
+            items = reversed(value.items())  # reversed: the stack then pops in file order
+        else:
+            items = reversed(list(enumerate(value)))
+        for key, item in items:
+            kind = type(item)
+            if kind is dict or kind is list or kind is _DuplicateKeys:
+                stack.append((item, _place_of(place, key), depth + 1))
+            elif kind is _BadNumber:
+                return _place_of(place, key), f"{item!r} is not allowed ({item.why})"
+            elif check_strings and kind is str and _SURROGATE.search(item):
+                return _place_of(place, key), "contains an unpaired surrogate, not valid text"
+            if check_strings and type(key) is str and _SURROGATE.search(key):
+                return _place_of(place, key), "key contains an unpaired surrogate, not valid text"
+    return None
+
+
+def _build(doc: dict, source: str) -> Track:
+    required = (
+        ("name", str, "a string"),
+        ("closed", bool, "true or false"),
+        ("points", list, "a list of points"),
+        ("segments", list, "a list of segments"),
+        ("checkpoints", list, "a list of point indices"),
+    )
+    for key, kind, noun in required:
+        if key not in doc:
+            _fail(source, key, "required key missing")
+        if type(doc[key]) is not kind:
+            _fail(source, key, f"must be {noun}, got {show(doc[key])}")
+    points = [_build_point(i, p, source) for i, p in enumerate(doc["points"])]
+    extra = {k: v for k, v in doc.items() if k not in TRACK_KEYS}
+    # Segments and checkpoints are plain lists of the parsed values: validate checks them.
+    return Track(points, doc["segments"], doc["closed"], doc["name"], doc["checkpoints"], extra)
+
+
+def _build_point(i: int, obj: object, source: str) -> TrackPoint:
+    place = f"points[{i}]"
+    if type(obj) is not dict:
+        what = f'must be an object {{"pos": …, "roll": …, "width": …}}, got {show(obj)}'
+        _fail(source, place, what)
+    for key in POINT_KEYS:
+        if key not in obj:
+            _fail(source, f"{place}.{key}", "required key missing")
+    pos = obj["pos"]
+    if type(pos) is not list or len(pos) != 3:
+        _fail(source, f"{place}.pos", f"must be a list of 3 numbers [x, y, z], got {show(pos)}")
+    xyz = tuple(_number(source, f"{place}.pos[{c}]", v) for c, v in enumerate(pos))
+    roll = _number(source, f"{place}.roll", obj["roll"])
+    width = _number(source, f"{place}.width", obj["width"])
+    extra = {k: v for k, v in obj.items() if k not in POINT_KEYS} if len(obj) > 3 else {}
+    return TrackPoint(xyz, roll, width, extra)
+
+
+def _number(source: str, place: str, value: object) -> float:
+    kind = type(value)
+    if kind is float:
+        return value
+    if kind is int:  # bool is not int here: `type` is exact
+        return float(value)
+    _fail(source, place, f"must be a number, got {show(value)}")
+
+
+def _unknown_key_warnings(track: Track, source: str) -> list[str]:
+    out = [f"{source}: unknown key {show(k)} kept" for k in track.extra]
+    first: dict[str, int] = {}
+    count: dict[str, int] = {}
+    for i, p in enumerate(track.points):
+        for k in p.extra:
+            first.setdefault(k, i)
+            count[k] = count.get(k, 0) + 1
+    for k, i in first.items():
+        more = f" (and in {count[k] - 1} more points)" if count[k] > 1 else ""
+        out.append(f"{source}: points[{i}]: unknown key {show(k)} kept{more}")
+    return out
+
+
+def load_track_with_warnings(path: str | os.PathLike) -> tuple[Track, list[str]]:
+    """Reads a .trk file; returns (track, warnings) or raises a one-line TrackError."""
+    name = clean_text(os.fsdecode(path))
+    try:
+        data = _read_limited(path)
+    except FileNotFoundError:
+        raise TrackError(f"{name}: no such file") from None
+    except IsADirectoryError:
+        raise TrackError(f"{name}: is a directory, not a track file") from None
+    except PermissionError:
+        raise TrackError(f"{name}: permission denied") from None
+    except (OSError, ValueError) as e:  # ValueError: a NUL character in the path
+        raise TrackError(f"{name}: cannot read: {_os_reason(e)}") from None
+    if data is None:
+        raise TrackError(f"{name}: not a regular file")
+    return loads_track(data, name)
+
+
+def _read_limited(path: str | os.PathLike) -> bytes | None:
+    """At most the size limit plus one byte (which tells "too large" apart); None if not a file."""
+    info = os.stat(path)
+    if stat.S_ISDIR(info.st_mode):
+        raise IsADirectoryError(errno.EISDIR, "is a directory")
+    if not stat.S_ISREG(info.st_mode):  # a FIFO or a device could block or never end
+        return None
+    with open(path, "rb") as f:
+        return f.read(MAX_FILE_BYTES + 1)
+
+
+def load_track(path: str | os.PathLike) -> Track:
+    """Reads a .trk file; raises a one-line TrackError. Warnings: load_track_with_warnings."""
+    return load_track_with_warnings(path)[0]
+
+
+def _os_reason(e: Exception) -> str:
+    return clean_text(getattr(e, "strerror", None) or str(e))
+
+
+# --- canonical text -------------------------------------------------------------------------
+def _json(place: str, value: object) -> str:
+    try:
+        return json.dumps(value, ensure_ascii=False, allow_nan=False)
+    except (TypeError, ValueError, RecursionError) as e:
+        raise TrackError(f"{place}: cannot be written as JSON: {clean_text(str(e))}") from None
+
+
+def _float(place: str, value: object) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise TrackError(f"{place}: must be a number, got {show(value)}") from None
+
+
+def _point_json(i: int, p: TrackPoint) -> str:
+    place = f"points[{i}]"
+    obj = {
+        "pos": [_float(f"{place}.pos[{c}]", v) for c, v in enumerate(p.pos)],
+        "roll": _float(f"{place}.roll", p.roll),
+        "width": _float(f"{place}.width", p.width),
+    }
+    for k, v in p.extra.items():
+        if k in obj:
+            raise TrackError(f"{place}.extra: key {show(k)} is a key of the format itself")
+        obj[k] = v
+    return _json(place, obj)
+
+
+def _block(key: str, items: list[str]) -> str:
+    """A list written one item per line."""
+    if not items:
+        return f'  "{key}": []'
+    return f'  "{key}": [\n' + ",\n".join("    " + item for item in items) + "\n  ]"
+
+
+def dumps_track(track: Track) -> str:
+    """The canonical file text: SPEC key order, then extras; one point and one segment a line."""
+    entries = [
+        f'  "format": "{FORMAT}"',
+        f'  "version": {VERSION}',
+        f'  "name": {_json("name", track.name)}',
+        f'  "closed": {"true" if track.closed else "false"}',
+        _block("points", [_point_json(i, p) for i, p in enumerate(track.points)]),
+        _block("segments", [_json(f"segments[{k}]", s) for k, s in enumerate(track.segments)]),
+        f'  "checkpoints": {_json("checkpoints", track.checkpoints)}',
+    ]
+    for key, value in track.extra.items():
+        if key in TRACK_KEYS:
+            raise TrackError(f"extra: key {show(key)} is a key of the format itself")
+        entries.append(f"  {_json('extra', key)}: {_json(_place_of('', key), value)}")
+    return "{\n" + ",\n".join(entries) + "\n}\n"
+
+
+# --- saving ---------------------------------------------------------------------------------
+def save_track(track: Track, path: str | os.PathLike) -> None:
+    """Validates, then writes atomically, keeping the previous file as NAME.trk.bak."""
+    name = clean_text(os.fsdecode(path))
+    try:
+        validate(track)
+        data = dumps_track(track).encode("utf-8")
+    except TrackError as e:
+        raise TrackError(f"{name}: not saved: {e}") from None
+    except UnicodeEncodeError:
+        raise TrackError(f"{name}: not saved: text with an unpaired surrogate") from None
+    try:
+        _write_atomic(_save_target(path), data)
+    except (OSError, ValueError) as e:
+        raise TrackError(f"{name}: cannot save: {_os_reason(e)}") from None
+
+
+def _save_target(path: str | os.PathLike) -> Path:
+    target = Path(os.fsdecode(path))
+    if target.is_symlink():  # write the file the link points to, keep the link
+        target = Path(os.path.realpath(target))
+    return target
+
+
+def _temp_name(target: Path, kind: str) -> Path:
+    return target.with_name(f".{target.name}.{secrets.token_hex(6)}.{kind}")
+
+
+def _write_atomic(target: Path, data: bytes) -> None:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    old_mode = _existing_mode(target)
+    tmp = _temp_name(target, "tmp")
+    leftovers = [tmp]
+    try:
+        # 0o666 and the umask give the usual permissions of a new file (mkstemp would give 0600).
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+        with open(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        if old_mode is not None:
+            os.chmod(tmp, old_mode)
+            bak_tmp = _temp_name(target, "bak")
+            leftovers.append(bak_tmp)
+            _copy_for_backup(target, bak_tmp)
+            # The old content stays at `target` until the final replace, and is at .bak after.
+            os.replace(bak_tmp, target.with_name(target.name + ".bak"))
+        os.replace(tmp, target)
+        _fsync_dir(target.parent)
+    finally:
+        for leftover in leftovers:  # already gone when the replaces succeeded
+            with contextlib.suppress(OSError):
+                os.unlink(leftover)
+
+
+def _existing_mode(target: Path) -> int | None:
+    try:
+        info = os.stat(target)
+    except FileNotFoundError:
+        return None
+    if stat.S_ISDIR(info.st_mode):
+        raise IsADirectoryError(errno.EISDIR, "is a directory")
+    return stat.S_IMODE(info.st_mode)
+
+
+def _copy_for_backup(target: Path, bak_tmp: Path) -> None:
+    try:
+        os.link(target, bak_tmp)  # instant, and the old inode is never modified afterwards
+    except OSError:  # file systems without hard links: a real copy
+        shutil.copyfile(target, bak_tmp)
+        with open(bak_tmp, "rb+") as f:
+            os.fsync(f.fileno())
+
+
+def _fsync_dir(directory: Path) -> None:
+    if os.name == "nt":  # Windows cannot open a directory for fsync; its rename is durable
+        return
+    fd = os.open(directory, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
