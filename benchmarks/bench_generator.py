@@ -108,8 +108,8 @@ def main() -> int:
         ctrl = np.random.default_rng(order).uniform(-100, 100, (order, 5))
         curve = bezier_lib.Curve(np.asfortranarray(ctrl.T), degree=order - 1)
         params = t / bezier.LATTICE
-        assert np.allclose(bezier.evaluate_lattice(ctrl, t)[0].T, curve.evaluate_multi(params))
-        ours = median_ms(lambda ctrl=ctrl: bezier.evaluate_lattice(ctrl, t), args.repeat * 5)
+        assert np.allclose(bezier.values_at(ctrl, t).T, curve.evaluate_multi(params))
+        ours = median_ms(lambda ctrl=ctrl: bezier.values_at(ctrl, t), args.repeat * 5)
         base = median_ms(lambda c=curve, p=params: c.evaluate_multi(p), args.repeat * 5)
         rows.append((f"curve evaluation, order {order}, 257 params", ours, base,
                      "bezier.evaluate_multi", ours <= base))  # fmt: skip

@@ -1,0 +1,1 @@
+"""Components: plain data attached to esper entities. No logic lives here."""

@@ -83,7 +83,12 @@ def lattice_basis(order: int) -> tuple[np.ndarray, np.ndarray]:
 def evaluate_lattice(ctrl: np.ndarray, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Values and first derivatives at t = index / LATTICE."""
     b0, b1 = lattice_basis(len(ctrl))
-    return b0[index] @ ctrl, b1[index] @ ctrl
+    return np.take(b0, index, axis=0) @ ctrl, np.take(b1, index, axis=0) @ ctrl
+
+
+def values_at(ctrl: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """Curve values only at t = index / LATTICE (np.take: the fastest row gather)."""
+    return np.take(lattice_basis(len(ctrl))[0], index, axis=0) @ ctrl
 
 
 def end_directions(pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,110 @@
+"""The command line as a user meets it: exit codes, one-line errors, exports, the launcher."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+TRACKS = sorted((ROOT / "tracks").glob("*.trk"))
+
+
+def gforce(*args, env=None, cwd=ROOT):
+    full_env = dict(os.environ, PYTHONPATH=str(ROOT), **(env or {}))
+    return subprocess.run([sys.executable, "-m", "game", *args], capture_output=True, text=True,
+                          env=full_env, cwd=cwd, timeout=120)  # fmt: skip
+
+
+def test_check_accepts_every_shipped_track():
+    assert len(TRACKS) >= 5
+    res = gforce("check", *map(str, TRACKS))
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.count(": ok") == len(TRACKS)
+
+
+def test_check_reports_one_line_and_exit_1_for_a_broken_file(tmp_path):
+    doc = json.loads((ROOT / "tracks" / "sprint.trk").read_text())
+    doc["points"][3]["width"] = -3
+    bad = tmp_path / "bad.trk"
+    bad.write_text(json.dumps(doc))
+    res = gforce("check", str(bad))
+    assert res.returncode == 1
+    lines = res.stderr.strip().splitlines()
+    assert lines == [f"{bad}: points[3].width: must be between 1 and 200, got -3"]
+
+
+def test_check_names_a_missing_file(tmp_path):
+    res = gforce("check", str(tmp_path / "nope.trk"))
+    assert res.returncode == 1 and str(tmp_path / "nope.trk") in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
+
+
+def test_usage_errors_exit_2():
+    assert gforce("check").returncode == 2
+    assert gforce("frobnicate").returncode == 2
+    assert gforce("drive", "x.trk", "--laps", "zero").returncode == 2
+
+
+def test_export_writes_all_three_formats_that_an_outside_checker_accepts(tmp_path):
+    outs = []
+    for track in TRACKS:
+        for suffix in (".obj", ".glb", ".json"):
+            out = tmp_path / f"{track.stem}{suffix}"
+            res = gforce("export", str(track), "-o", str(out))
+            assert res.returncode == 0, res.stderr
+            outs.append(str(out))
+    res = subprocess.run([sys.executable, str(ROOT / "tools" / "check_exports.py"), *outs],
+                         capture_output=True, text=True, timeout=300)  # fmt: skip
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
+def test_export_to_an_unknown_format_is_a_usage_error(tmp_path):
+    res = gforce("export", str(TRACKS[0]), "-o", str(tmp_path / "x.stl"))
+    assert res.returncode == 2 and not (tmp_path / "x.stl").exists()
+
+
+def test_install_desktop_writes_a_valid_entry_and_uninstall_removes_it(tmp_path):
+    env = {"XDG_DATA_HOME": str(tmp_path)}
+    assert gforce("install-desktop", env=env).returncode == 0
+    entry = tmp_path / "applications" / "gforce.desktop"
+    icon = tmp_path / "icons" / "hicolor" / "256x256" / "apps" / "gforce.png"
+    assert entry.exists() and icon.read_bytes().startswith(b"\x89PNG")
+    exec_line = next(line for line in entry.read_text().splitlines() if line.startswith("Exec="))
+    program = exec_line[5:].split()[0]
+    assert Path(program).exists()
+    validator = shutil.which("desktop-file-validate")
+    if validator is None and not os.environ.get("CI"):
+        pytest.skip("desktop-file-validate is not installed here (CI installs it)")
+    assert validator, "CI must install desktop-file-utils"
+    res = subprocess.run([validator, str(entry)], capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert gforce("install-desktop", "--uninstall", env=env).returncode == 0
+    assert not entry.exists() and not icon.exists()
+
+
+def test_installed_wheel_carries_tracks_and_shaders(tmp_path):
+    res = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-w",
+         str(tmp_path / "dist"), str(ROOT)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr[-2000:]
+    wheel = next((tmp_path / "dist").glob("gforce-*.whl"))
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    probe = (
+        "import game.resources as r;"
+        "print(r.default_track().is_file(), len(r.shipped_tracks()),"
+        " 'void main' in r.shader_source('track.vert'))"
+    )
+    env = dict(os.environ, PYTHONPATH=str(site))
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         cwd=tmp_path, env=env, timeout=60)  # fmt: skip
+    assert out.stdout.split() == ["True", str(len(TRACKS)), "True"], out.stderr
