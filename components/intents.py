@@ -42,3 +42,13 @@ class Key:
     ctrl: bool = False
     shift: bool = False
     text: str = ""  # the character typed, for text fields
+
+
+@dataclass(frozen=True)
+class Quit:
+    """The window's close button (or the OS) asked to quit."""
+
+
+@dataclass(frozen=True)
+class Resize:
+    size: tuple[int, int]

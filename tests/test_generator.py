@@ -214,6 +214,9 @@ def test_chunks_are_about_one_width_long_and_bound_their_vertices():
             assert (np.linalg.norm(verts - c.center, axis=1) <= c.radius + 1e-9).all()
             assert 0.5 * 12 <= c.s1 - c.s0 <= 2.0 * 12
             assert len(c.a) == c.tri_count and np.allclose(np.linalg.norm(c.normal, axis=1), 1)
+            tris = g.mesh.indices[c.tri_start : c.tri_start + c.tri_count]
+            for corner, arr in zip(tris.T, (c.a, c.b, c.c), strict=True):
+                assert np.allclose(g.mesh.positions[corner], arr, atol=1e-3)
 
 
 def test_road_triangles_face_the_driving_side():
