@@ -138,6 +138,11 @@ class EditorTool:
             out.append(Action(macro="end"))
         return out
 
+    def cancel_drag(self) -> None:
+        """The edit under way was refused: let go of the point (the button is still down)."""
+        if self.drag is not None and self.drag.kind == "point":
+            self.drag = Drag("none")
+
     def wheel(self, ev: Wheel) -> None:
         self.orbit.zoom(ev.steps)
 

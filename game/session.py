@@ -71,6 +71,7 @@ class Session:
     pending: set[int] | None = field(default_factory=set)  # None: rebuild everything
     structure_version: int = 0  # bumps on structural edits (entities are recreated)
     last_autosave: float = field(default_factory=time.monotonic)
+    refusals: int = 0  # bumps when the generator refused an edit: tools cancel their drags
 
     def __post_init__(self) -> None:
         if self.geometry is None:
@@ -151,7 +152,11 @@ class Session:
             return self.geometry.rebuild(pending)
         except TrackError as err:  # an edit the generator cannot build: take it back at once
             self.status.show(f"refused: {err}")
-            self.stack.undo(self.track)
+            self.refusals += 1
+            if self.stack.in_macro():
+                self.stack.abort_macro(self.track)
+            else:
+                self.stack.undo(self.track)
             self.geometry = TrackGeometry(self.track)
             self.structure_version += 1
             return None

@@ -17,6 +17,7 @@ class EditorSystem(esper.Processor):
 
     def __init__(self, ctx):
         self.ctx = ctx
+        self.refusals = ctx.session.refusals
 
     def process(self) -> None:
         ctx = self.ctx
@@ -24,6 +25,9 @@ class EditorSystem(esper.Processor):
             return
         tool = ctx.tool
         camera = ctx.camera
+        if ctx.session.refusals != self.refusals:  # an edit was refused: stop dragging
+            self.refusals = ctx.session.refusals
+            tool.cancel_drag()
         actions = []
         for intent in ctx.intents:
             if isinstance(intent, PointerDown) and camera is not None:
@@ -59,7 +63,7 @@ class CommandSystem(esper.Processor):
         if isinstance(command, str):  # macro markers from the tool
             if command.startswith("begin:"):
                 session.stack.begin_macro(command[6:])
-            elif command == "end":
+            elif command == "end" and session.stack.in_macro():
                 session.stack.end_macro()
             return
         applied = session.apply(command)
