@@ -22,7 +22,6 @@ WORLD_NAME = "gforce"
 def build_world(ctx: GameContext, window=None, renderer=None):
     """Create the esper world with every system; returns the systems by name."""
     import esper
-    from systems.race import RaceSystem, gates_of, race_hud
 
     from editor.tool import EditorTool
     from game.gfx.camera import ChaseCamera, OrbitCamera
@@ -32,6 +31,7 @@ def build_world(ctx: GameContext, window=None, renderer=None):
     from systems.input import InputSystem
     from systems.modes import ModeSystem
     from systems.physics import PhysicsSystem, RaceControlSystem
+    from systems.race import RaceSystem, gates_of, race_hud
     from systems.regen import RegenerationSystem
     from systems.render import RenderSystem
     from systems.ui import DialogSystem
@@ -75,6 +75,48 @@ def build_world(ctx: GameContext, window=None, renderer=None):
     return systems
 
 
+class Game:
+    """A window, its renderer and the ECS world: `frame()` runs one frame of the main loop.
+
+    run_app drives it until quit; end-to-end tests drive it frame by frame, posting real
+    pygame events in between.
+    """
+
+    def __init__(self, session: Session, mode: str = RACE, size=(1280, 720), fullscreen=False,
+                 offscreen=False, autopilot=False):  # fmt: skip
+        from .gfx.renderer import Renderer
+        from .window import Window
+
+        self.window = Window(size=size, fullscreen=fullscreen, offscreen=offscreen,
+                             title=session.title())  # fmt: skip
+        self.renderer = Renderer(self.window)
+        self.ctx = GameContext(session, mode=EDITOR if mode in ("edit", EDITOR) else RACE,
+                               size=self.window.size, autopilot=autopilot)  # fmt: skip
+        self.systems = build_world(self.ctx, self.window, self.renderer)
+        self.frame_ms: list[float] = []
+        self._last = time.perf_counter()
+        self.frames = 0
+
+    def frame(self, dt: float | None = None) -> None:
+        """One frame; dt fixes the frame time (tests), else real time is used (clamped)."""
+        import esper
+
+        now = time.perf_counter()
+        real = now - self._last
+        self._last = now
+        self.ctx.frame_dt = min(real, 0.1) if dt is None else dt
+        self.ctx.time += self.ctx.frame_dt
+        esper.process()
+        self.window.swap()
+        if self.frames:
+            self.frame_ms.append(real * 1e3)
+        self.frames += 1
+
+    def close(self) -> None:
+        self.renderer.delete()
+        self.window.close()
+
+
 def run_app(track_path: str, mode: str = RACE, size=(1280, 720), fullscreen=False,
             offscreen=False, frames=None, autopilot=False, stats_path=None,
             screenshot_path=None, track_given=True) -> int:  # fmt: skip
@@ -83,49 +125,24 @@ def run_app(track_path: str, mode: str = RACE, size=(1280, 720), fullscreen=Fals
     except TrackError as err:
         print(err, file=sys.stderr)
         return 1
-    from .window import Window
-
     try:
-        window = Window(size=size, fullscreen=fullscreen, offscreen=offscreen,
-                        title=session.title())  # fmt: skip
+        game = Game(session, mode, size, fullscreen, offscreen, autopilot)
     except RuntimeError as err:
         print(f"gforce: cannot open a window: {err}", file=sys.stderr)
         return 1
-    from .gfx.renderer import Renderer
-
-    renderer = Renderer(window)
-    ctx = GameContext(session, mode=EDITOR if mode == "edit" else RACE, size=window.size,
-                      autopilot=autopilot)  # fmt: skip
-    import esper
-
-    systems = build_world(ctx, window, renderer)
     if not offscreen and frames is None:
-        systems["modes"].offer_recovery()
-    frame_ms: list[float] = []
-    last = time.perf_counter()
-    count = 0
+        game.systems["modes"].offer_recovery()
     try:
-        while not ctx.quit:
-            now = time.perf_counter()
-            ctx.frame_dt = min(now - last, 0.1)
-            ctx.time += ctx.frame_dt
-            if count:
-                frame_ms.append((now - last) * 1e3)
-            last = now
-            esper.process()
-            window.swap()
-            count += 1
-            if frames is not None and count >= frames:
-                break
+        while not game.ctx.quit and (frames is None or game.frames < frames):
+            game.frame()
         if frames is not None:
-            frame_ms.append((time.perf_counter() - last) * 1e3)
+            game.frame_ms.append((time.perf_counter() - game._last) * 1e3)
         if screenshot_path:
-            window.save_screenshot(screenshot_path)
+            game.window.save_screenshot(screenshot_path)
     finally:
         if stats_path:
-            _write_stats(stats_path, frame_ms, ctx)
-        renderer.delete()
-        window.close()
+            _write_stats(stats_path, game.frame_ms, game.ctx)
+        game.close()
     return 0
 
 
