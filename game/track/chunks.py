@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .sweep import _STRIP, EDGE_KIND, RING, TRIS_PER_INTERVAL
+from .sweep import EDGE_KIND, TRIS_PER_INTERVAL
 from .vec import cross, norm
 
 
@@ -46,10 +46,13 @@ def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarra
     starts = np.concatenate(([0], bounds))
     ends = np.concatenate((bounds, [n - 1]))
 
-    # All triangles of the segment at once; chunks take slices (views, no copies).
-    flat = rings.reshape(-1, 3)
-    idx = ((np.arange(n - 1) * RING)[:, None, None] + _STRIP[None]).reshape(-1, 3)
-    a, b, cc = flat[idx[:, 0]], flat[idx[:, 1]], flat[idx[:, 2]]
+    # All triangles of the segment at once, in the order of the mesh's strip (per interval,
+    # per profile edge: (A, B, B') and (A, B', A')); chunks take slices (views, no copies).
+    a_i, b_i = rings[:-1, 0::2], rings[:-1, 1::2]
+    a_n, b_n = rings[1:, 0::2], rings[1:, 1::2]
+    a = np.stack((a_i, a_i), axis=2).reshape(-1, 3)
+    b = np.stack((b_i, b_n), axis=2).reshape(-1, 3)
+    cc = np.stack((b_n, a_n), axis=2).reshape(-1, 3)
     nrm = cross(b - a, cc - a)
     nrm /= np.maximum(norm(nrm), 1e-300)[:, None]
     kind = np.tile(_STRIP_KIND, n - 1)
