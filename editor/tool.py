@@ -5,11 +5,13 @@ camera moves. It never changes the track itself: it returns commands for the com
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from components.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
+from game.track.model import MAX_WIDTH, MIN_WIDTH
 
 from .commands import (
     AppendSegment,
@@ -20,25 +22,34 @@ from .commands import (
     SetWidth,
     ToggleCheckpoint,
     ToggleClosed,
+    insert_after,
 )
-from .picking import drag_on_ground, drag_vertical, pick_point
+from .picking import drag_on_ground, drag_vertical, pick_point, ray_plane
 
 ROLL_RATE = 30.0  # degrees per second while A/D is held (Ctrl: x4)
 WIDTH_RATE = 4.0  # metres per second while W/S is held (Ctrl: x4)
 FAST = 4.0
+HELD_KEYS = {"d": ("roll", 1), "a": ("roll", -1), "w": ("width", 1), "s": ("width", -1)}
+CTRL_SHORTCUTS = {"z", "y", "s", "o", "n"}  # Ctrl+S saves: it never shrinks the width
+INSERT_START_PX = 4.0  # an E-drag inserts once the mouse has moved this far
+START_VIEW_M = 240.0  # the editor opens on about this much track from the start line
+START_VIEW_YAW, START_VIEW_PITCH = 30.0, 42.0  # degrees: from behind the start, a bit aside
+FOCUS_DISTANCE = 90.0
 
 _gesture_ids = itertools.count(1)
 
 
 @dataclass
 class Drag:
-    kind: str  # "point", "pan", "orbit", "lift"
+    kind: str  # "point", "insert" (E held, not moved yet), "pan", "orbit", "lift", "none"
     index: int | None = None
-    anchor: np.ndarray | None = None
-    grab: np.ndarray | None = None
-    vertical: bool = False
+    grab: np.ndarray | None = None  # cursor hit minus the point, kept through the drag
+    vertical: bool = False  # Shift at the press: up/down
+    moving_vertically: bool = False  # the mode the grab offset was taken for
+    start: tuple[float, float] = (0.0, 0.0)
     gesture: int = field(default_factory=lambda: next(_gesture_ids))
     macro: bool = False  # an E-insert: the insert and the drag are one undo step
+    new_segment: bool = False  # dragging the end of a segment just added: reshape it
 
 
 @dataclass
@@ -57,6 +68,7 @@ class EditorTool:
         self.selected: int | None = None
         self.drag: Drag | None = None
         self.held_gesture: dict[str, int] = {}
+        self.pressed: set[str] = set()  # held-edit keys pressed while the editor had the keys
 
     # --- helpers ----------------------------------------------------------------------------
     @property
@@ -70,10 +82,58 @@ class EditorTool:
         if self.selected is not None and self.selected >= len(self.track.points):
             self.selected = len(self.track.points) - 1 if self.track.points else None
 
+    @property
+    def dragging_point(self) -> bool:
+        return self.drag is not None and self.drag.kind in ("point", "insert")
+
+    # --- camera -----------------------------------------------------------------------------
+    def frame_start(self, geometry=None, size=(1280, 720)) -> None:
+        """Look at the first stretch of track from behind the start line and a little to the
+        side, as close as keeps it all on screen, so the road shows between the markers (Home
+        shows the whole track)."""
+        track, orbit = self.track, self.orbit
+        start = np.array(track.points[track.segments[0][0]].pos, dtype=np.float64)
+        if geometry is not None:
+            line = geometry.centerline()
+            keep = line.s <= START_VIEW_M
+            if track.closed:
+                keep |= line.s >= line.length - START_VIEW_M / 10
+            near, ahead = line.position[keep], line.tangent[0]
+        else:
+            near = self.points_array()
+            near = near[np.linalg.norm(near - start, axis=1) <= START_VIEW_M]
+            ahead = near[min(1, len(near) - 1)] - start
+        near = np.vstack((near.reshape(-1, 3), start))
+        lo, hi = near.min(axis=0), near.max(axis=0)
+        orbit.target = 0.5 * (lo + hi)
+        if math.hypot(ahead[0], ahead[2]) > 1e-9:  # behind the start, looking along the track
+            orbit.yaw = (math.degrees(math.atan2(-ahead[0], -ahead[2])) + START_VIEW_YAW) % 360.0
+        orbit.pitch = START_VIEW_PITCH
+        w, h = size
+        margin = 0.06 * h
+        orbit.distance = 30.0
+        while orbit.distance < 5000.0:
+            px, in_front = orbit.camera(size).project(near)
+            inside = (px[:, 0] > margin) & (px[:, 0] < w - margin) & (px[:, 1] > 2 * margin)
+            if (in_front & inside & (px[:, 1] < h - 2 * margin)).all():
+                break
+            orbit.distance *= 1.08
+
+    def frame_all(self) -> None:
+        self.orbit.frame(self.points_array())
+
+    def focus_selected(self) -> None:
+        if self.selected is not None:
+            self.orbit.target = self.points_array()[self.selected].copy()
+            self.orbit.distance = min(self.orbit.distance, FOCUS_DISTANCE)
+
     # --- pointer ----------------------------------------------------------------------------
     def pointer_down(self, ev: PointerDown, camera, insert_held: bool) -> list[Action]:
         if ev.button == 3:
             self.drag = Drag("orbit")
+            return []
+        if ev.button == 2:
+            self.drag = Drag("pan")
             return []
         if ev.button != 1:
             return []
@@ -82,66 +142,140 @@ class EditorTool:
             self.drag = Drag("lift" if ev.shift else "pan")
             return []
         self.selected = hit
-        anchor = np.array(self.track.points[hit].pos, dtype=np.float64)
-        origin, direction = camera.screen_ray(*ev.pos)
-        ground = _ray_at_height(origin, direction, anchor[1])
-        grab = (ground - anchor) if ground is not None else np.zeros(3)
-        grab[1] = 0.0
         if insert_held:
-            target = ground if ground is not None else anchor + np.array([20.0, 0.0, 0.0])
-            if not self.track.closed and hit == self.track.segments[-1][-1]:
-                cmd = AppendSegment(tuple(target), order=3)
-            else:
-                cmd = InsertPoint(hit, tuple(target))
-            self.drag = Drag("point", index=None, anchor=target, grab=np.zeros(3), macro=True)
-            return [Action(macro="begin:insert point"), Action(command=cmd)]
-        self.drag = Drag("point", index=hit, anchor=anchor, grab=grab, vertical=ev.shift)
+            self.drag = Drag("insert", index=hit, start=tuple(ev.pos))
+            return []
+        grab = self._grab(camera, ev.pos, hit, ev.shift)
+        self.drag = Drag("point", index=hit, grab=grab, vertical=ev.shift,
+                         moving_vertically=ev.shift)  # fmt: skip
         return []
 
-    def after_insert(self, cmd) -> None:
-        """The command system applied an E-insert: drag the new point from now on."""
-        if self.drag is not None and self.drag.macro and self.drag.index is None:
-            self.drag.index = getattr(cmd, "new_index", None)
-            self.selected = self.drag.index
-            if self.drag.index is not None:
-                self.drag.anchor = np.array(self.track.points[self.drag.index].pos)
+    def _grab(self, camera, pixel, i: int, vertical: bool) -> np.ndarray:
+        """Where the cursor meets the drag plane, relative to point i: the point keeps this
+        offset from the cursor, so it does not jump when the drag starts."""
+        anchor = np.array(self.track.points[i].pos, dtype=np.float64)
+        origin, direction = camera.screen_ray(*pixel)
+        if vertical:
+            facing = np.asarray(camera.eye, dtype=np.float64) - anchor
+            facing[1] = 0.0
+            n = np.linalg.norm(facing)
+            hit = ray_plane(origin, direction, anchor, facing / n) if n > 1e-9 else None
+            grab = np.zeros(3) if hit is None else hit - anchor
+            grab[0] = grab[2] = 0.0
+        else:
+            hit = ray_plane(origin, direction, anchor, np.array([0.0, 1.0, 0.0]))
+            grab = np.zeros(3) if hit is None else hit - anchor
+            grab[1] = 0.0
+        return grab
+
+    def applied(self, cmd) -> None:
+        """The command system applied a command: a new point becomes the selection, and an
+        E-drag drags it from now on."""
+        new_index = getattr(cmd, "new_index", None)
+        if new_index is None:
+            return
+        self.selected = new_index
+        d = self.drag
+        if d is not None and d.macro and d.index is None:
+            d.index = new_index
+            d.new_segment = isinstance(cmd, AppendSegment)
 
     def pointer_move(self, ev: PointerMove, camera, size) -> list[Action]:
         d = self.drag
         if d is None:
             return []
+        if not any(ev.buttons):  # the release happened where we did not see it
+            return self.pointer_up(PointerUp(0, ev.pos), insert=False)
         if d.kind == "orbit":
             self.orbit.orbit(-ev.rel[0] * 0.3, ev.rel[1] * 0.3)
         elif d.kind == "pan":
             self.orbit.pan(ev.rel[0], ev.rel[1], size)
         elif d.kind == "lift":
             self.orbit.lift(ev.rel[1], size)
+        elif d.kind == "insert":
+            return self._start_insert(ev, camera)
         elif d.kind == "point" and d.index is not None:
-            vertical = d.vertical or ev.shift
-            current = np.array(self.track.points[d.index].pos, dtype=np.float64)
-            if vertical:
-                new = drag_vertical(camera, ev.pos, current, np.zeros(3))
-            else:
-                new = drag_on_ground(camera, ev.pos, current, d.grab)
-            if new is None or np.array_equal(new, current):
-                return []
-            merge = ("drag", d.gesture)
-            return [Action(command=MovePoints(self.track, {d.index: tuple(new)}, merge_id=merge))]
+            return self._move_point(d, ev, camera)
         return []
 
-    def pointer_up(self, ev: PointerUp) -> list[Action]:
+    def _start_insert(self, ev: PointerMove, camera) -> list[Action]:
+        d = self.drag
+        if math.dist(ev.pos, d.start) < INSERT_START_PX:
+            return []
+        source = np.array(self.track.points[d.index].pos, dtype=np.float64)
+        origin, direction = camera.screen_ray(*ev.pos)
+        target = ray_plane(origin, direction, source, np.array([0.0, 1.0, 0.0]))
+        if target is None:
+            return []
+        if not self.track.closed and d.index == self.track.segments[-1][-1]:
+            cmd = AppendSegment(tuple(target), order=4)
+        else:
+            cmd = InsertPoint(d.index, tuple(target))
+        self.drag = Drag("point", index=None, grab=np.zeros(3), macro=True)
+        return [Action(macro="begin:insert point"), Action(command=cmd)]
+
+    def _move_point(self, d: Drag, ev: PointerMove, camera) -> list[Action]:
+        vertical = d.vertical or ev.shift
+        if vertical != d.moving_vertically:  # Shift pressed or let go mid-drag: re-grab
+            d.grab = self._grab(camera, ev.pos, d.index, vertical)
+            d.moving_vertically = vertical
+            return []
+        current = np.array(self.track.points[d.index].pos, dtype=np.float64)
+        if vertical:
+            new = drag_vertical(camera, ev.pos, current, d.grab)
+        else:
+            new = drag_on_ground(camera, ev.pos, current, d.grab)
+        if new is None or np.array_equal(new, current):
+            return []
+        moves = {d.index: tuple(new)}
+        if d.new_segment:
+            moves = self._reshape_new_segment(new) or moves
+        merge = ("drag", d.gesture)
+        return [Action(command=MovePoints(self.track, moves, merge_id=merge))]
+
+    def _reshape_new_segment(self, end: np.ndarray) -> dict | None:
+        """While the end of a segment just added is dragged, its handles follow: the first on
+        the tangent of the track's old end, the others on the way to the cursor (the shape
+        AppendSegment gives), so the new curve leaves the old end smoothly at any reach."""
+        seg = self.track.segments[-1]
+        if self.track.closed or seg[-1] != self.drag.index or len(seg) < 3:
+            return None
+        p0 = np.array(self.track.points[seg[0]].pos, dtype=np.float64)
+        h1 = np.array(self.track.points[seg[1]].pos, dtype=np.float64)
+        t = h1 - p0
+        if not np.linalg.norm(t) or not np.linalg.norm(end - p0):
+            return None
+        t /= np.linalg.norm(t)
+        reach = float(np.linalg.norm(end - p0))
+        order = len(seg)
+        h1 = p0 + t * reach / (order - 1)
+        moves = {seg[1]: tuple(h1)}
+        for m in range(2, order - 1):
+            moves[seg[m]] = tuple(h1 + (end - h1) * (m - 1) / (order - 2))
+        moves[seg[-1]] = tuple(end)
+        return moves
+
+    def pointer_up(self, ev: PointerUp, insert: bool = True) -> list[Action]:
         d, self.drag = self.drag, None
         if d is None:
             return []
+        if d.kind == "insert" and insert:  # E+click: a point halfway, or a straight on
+            return [Action(command=insert_after(self.track, d.index))]
         out = [Action(request="end-gesture")]
         if d.macro:
             out.append(Action(macro="end"))
         return out
 
+    def release(self) -> list[Action]:
+        """The editor lost the mouse (a dialog, the race, another track): end any gesture."""
+        if self.drag is None:
+            return []
+        return self.pointer_up(PointerUp(0, (0.0, 0.0)), insert=False)
+
     def cancel_drag(self) -> None:
         """The edit under way was refused: let go of the point (the button is still down)."""
-        if self.drag is not None and self.drag.kind == "point":
-            self.drag = Drag("none")
+        if self.dragging_point:
+            self.drag = Drag("none", macro=self.drag.macro)
 
     def wheel(self, ev: Wheel) -> None:
         self.orbit.zoom(ev.steps)
@@ -149,6 +283,8 @@ class EditorTool:
     # --- keys -------------------------------------------------------------------------------
     def key(self, ev: Key) -> list[Action]:
         k, ctrl, shift = ev.key, ev.ctrl, ev.shift
+        if k in HELD_KEYS and not (ctrl and k in CTRL_SHORTCUTS):
+            self.pressed.add(k)
         if ctrl and k == "z":
             return [Action(request="redo" if shift else "undo")]
         if ctrl and k == "y":
@@ -165,7 +301,11 @@ class EditorTool:
             self._step_selection(-1)
         elif k == "]":
             self._step_selection(1)
-        elif k == "delete" and self.selected is not None:
+        elif k == "home":
+            self.frame_all()
+        elif k == "f":
+            self.focus_selected()
+        elif k in ("delete", "backspace") and self.selected is not None:
             return [Action(command=DeletePoint(self.selected))]
         elif k == "c" and self.selected is not None:
             return [Action(command=ToggleCheckpoint(self.selected))]
@@ -174,26 +314,33 @@ class EditorTool:
         return []
 
     def held(self, keys: set[str], ctrl: bool, dt: float) -> list[Action]:
-        """Continuous edits while A/D (roll) or W/S (width) are held: one undo step per hold."""
+        """Continuous edits while A/D (roll) or W/S (width) are held: one undo step per hold.
+
+        Only keys pressed while the editor had the keyboard count: W held when Tab came from
+        the race, or a letter still down when a dialog closed, edits nothing."""
+        self.pressed &= keys
         out = []
         for name in ("roll", "width"):
-            plus, minus = ("d", "a") if name == "roll" else ("w", "s")
-            direction = (plus in keys) - (minus in keys)
-            if direction == 0 or self.selected is None:
+            direction = sum(sign for k, (what, sign) in HELD_KEYS.items()
+                            if what == name and k in self.pressed)  # fmt: skip
+            if direction == 0 or self.selected is None or self.dragging_point:
                 if name in self.held_gesture:
                     del self.held_gesture[name]
                     out.append(Action(request="end-gesture"))
                 continue
             gesture = self.held_gesture.setdefault(name, next(_gesture_ids))
-            p = self.track.points[self.selected]
+            i = self.selected
+            p = self.track.points[i]
             rate = (ROLL_RATE if name == "roll" else WIDTH_RATE) * (FAST if ctrl else 1.0)
             step = direction * rate * dt
-            merge = (name, gesture, self.selected)
+            merge = (name, gesture, i)
             if name == "roll":
-                out.append(Action(command=SetRoll(self.track, self.selected, p.roll + step, merge)))
-            else:
-                out.append(Action(command=SetWidth(self.track, self.selected, p.width + step,
-                                                   merge)))  # fmt: skip
+                out.append(Action(command=SetRoll(self.track, i, p.roll + step, merge)))
+                continue
+            width = min(max(p.width + step, MIN_WIDTH), MAX_WIDTH)
+            if width == p.width:  # at the limit: say so (the command is refused)
+                width = p.width + step
+            out.append(Action(command=SetWidth(self.track, i, width, merge)))
         return out
 
     def _step_selection(self, step: int) -> None:
@@ -201,10 +348,3 @@ class EditorTool:
         if n == 0:
             return
         self.selected = 0 if self.selected is None else (self.selected + step) % n
-
-
-def _ray_at_height(origin, direction, y: float) -> np.ndarray | None:
-    if abs(direction[1]) < 1e-9:
-        return None
-    t = (y - origin[1]) / direction[1]
-    return origin + t * direction if t > 0 else None

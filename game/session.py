@@ -72,11 +72,20 @@ class Session:
     structure_version: int = 0  # bumps on structural edits (entities are recreated)
     last_autosave: float = field(default_factory=time.monotonic)
     refusals: int = 0  # bumps when the generator refused an edit: tools cancel their drags
+    recovery_written: bool = False  # this session left a recovery file behind
+    edit_started: float | None = None  # perf_counter when a drag event came in (benchmarks)
 
     def __post_init__(self) -> None:
         if self.geometry is None:
             self.geometry = TrackGeometry(self.track)
         self.stack.set_clean()
+        self._mark_built()
+
+    def _mark_built(self) -> None:
+        """The geometry matches the track: remember the step it was built for, so that an
+        edit the generator refuses is taken back to exactly here."""
+        self._built_top = self.stack.top()
+        self._merged_since_build = False
 
     # --- opening ----------------------------------------------------------------------------
     @classmethod
@@ -105,11 +114,14 @@ class Session:
     # --- editing ----------------------------------------------------------------------------
     def apply(self, command: Command) -> bool:
         """Run a command through the undo stack; False (and a status message) if refused."""
+        top = self.stack.top()
         try:
             touched = self.stack.push(command, self.track)
         except EditRefused as refusal:
             self.status.show(str(refusal))
             return False
+        if not self.stack.in_macro() and self.stack.top() is top and not command.obsolete:
+            self._merged_since_build = True  # a drag went on: the step built last grew
         self._touch(touched)
         return True
 
@@ -130,7 +142,10 @@ class Session:
         self.status.show(f"redo: {text}", 2.0)
 
     def end_gesture(self) -> None:
-        """A drag or a held key ended: the next edit is a new undo step."""
+        """A drag or a held key ended: the next edit is a new undo step (and a compound edit
+        left open, an E-drag cut short by a dialog or the race, is closed as it stands)."""
+        while self.stack.in_macro():
+            self.stack.end_macro()
         self.stack.close_merge()
 
     def _touch(self, touched: set[int] | None) -> None:
@@ -143,33 +158,59 @@ class Session:
     def rebuild(self) -> set[int] | None:
         """Rebuild what changed; returns the segments re-meshed (None: everything)."""
         pending, self.pending = self.pending, set()
-        if pending is None:
-            self.geometry = TrackGeometry(self.track)
-            return None
-        if not pending:
+        if pending is not None and not pending:
             return set()
         try:
-            return self.geometry.rebuild(pending)
-        except TrackError as err:  # an edit the generator cannot build: take it back at once
-            self.status.show(f"refused: {err}")
-            self.refusals += 1
-            if self.stack.in_macro():
-                self.stack.abort_macro(self.track)
+            if pending is None:
+                self.geometry = TrackGeometry(self.track)
+                changed = None
             else:
-                self.stack.undo(self.track)
-            self.geometry = TrackGeometry(self.track)
+                changed = self.geometry.rebuild(pending)
+        except TrackError as err:  # an edit the generator cannot build: take it back at once
+            self.status.show(f"refused: {err}", 6.0)
+            self.refusals += 1
+            self._take_back()
             self.structure_version += 1
             return None
+        self._mark_built()
+        return changed
+
+    def _take_back(self) -> None:
+        """Back to the state last built (every edit since goes), then build that."""
+        stack, track = self.stack, self.track
+        while stack.in_macro():
+            stack.abort_macro(track)
+        steps = stack.distance_to(self._built_top)
+        if steps is None:  # the history was trimmed past it: take back the latest step
+            steps = -1
+        for _ in range(-steps):
+            stack.undo(track)
+        for _ in range(steps):
+            stack.redo(track)
+        if self._merged_since_build and stack.can_undo():
+            stack.undo(track)  # a drag grew the step built last: the whole drag goes
+        while True:
+            try:
+                self.geometry = TrackGeometry(track)
+            except TrackError:
+                if not stack.can_undo():
+                    raise
+                stack.undo(track)
+                continue
+            break
+        self.pending = set()
+        self._mark_built()
 
     # --- files ------------------------------------------------------------------------------
     def save(self) -> str:
         """Save back to the file opened. Returns "saved", or "ask-name" when a name is needed."""
         if self.path is None or self.shipped:
             return "ask-name"
+        self.end_gesture()
         save_track(self.track, self.path)
         self.stack.set_clean()
         self.status.show(f"saved {self.path.name}")
-        clear_recovery()
+        self._saved()
         return "saved"
 
     def save_as_target(self, name: str) -> Path | None:
@@ -183,35 +224,69 @@ class Session:
             return "bad-name"
         if target.exists() and not overwrite and target != self.path:
             return "exists"
+        self.end_gesture()
         if self.track.name in ("", "New Track", "Untitled") or self.shipped:
             self.track.name = sanitize_name(name)
         save_track(self.track, target)
         self.path = target
         self.stack.set_clean()
         self.status.show(f"saved {target.name}")
-        clear_recovery()
+        self._saved()
         return "saved"
 
-    def replace(self, track: Track, path: Path | None) -> None:
-        """Open or new: the whole track changes (undoable); the file becomes `path`."""
-        self.apply(ReplaceTrack(track, "open track" if path else "new track"))
+    def _saved(self) -> None:
+        if self.recovery_written:
+            clear_recovery()
+            self.recovery_written = False
+
+    def replace(self, track: Track, path: Path | None, saved: bool = True) -> bool:
+        """Open or new: another track in a fresh history, its file `path`; saved=False keeps
+        it unsaved (a restored recovery). False, with a message, when it cannot be built."""
+        self.end_gesture()
+        command = ReplaceTrack(track, "open track" if path else "new track")
+        try:
+            command.do(self.track)
+        except EditRefused as refusal:
+            self.status.show(str(refusal), 8.0)
+            return False
+        try:
+            geometry = TrackGeometry(self.track)
+        except TrackError as err:
+            command.undo(self.track)
+            self.status.show(f"{track.name}: {err}", 8.0)
+            return False
+        self.geometry = geometry
+        self.stack.clear()
+        if not saved:
+            self.stack.reset_clean()
         self.path = path
-        if path is not None:
-            self.stack.set_clean()
+        self.pending = set()
+        self.structure_version += 1  # every entity and buffer is made again
+        self._mark_built()
+        return True
 
     # --- autosave and recovery --------------------------------------------------------------
     def autosave_due(self, now: float | None = None) -> bool:
+        """Called every frame: the 30 s start at the first unsaved change; once the work is
+        saved (or undone) again, the recovery file it left is due to go."""
         now = time.monotonic() if now is None else now
-        return self.dirty and now - self.last_autosave >= AUTOSAVE_SECONDS
+        if not self.dirty:
+            self.last_autosave = now
+            return self.recovery_written
+        return now - self.last_autosave >= AUTOSAVE_SECONDS
 
     def autosave(self) -> None:
+        """Unsaved work goes to the recovery file; with none, the file goes."""
         self.last_autosave = time.monotonic()
-        if not self.dirty:
-            return
         try:
-            write_recovery(self.track, self.path)
+            if self.dirty:
+                write_recovery(self.track, self.path)
+                self.recovery_written = True
+            elif self.recovery_written:
+                clear_recovery()
+                self.recovery_written = False
         except OSError as err:
-            self.status.show(f"autosave failed: {err.strerror}")
+            self.status.show(f"autosave failed: {err.strerror or err}")
 
 
 def recovery_path() -> Path:

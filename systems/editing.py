@@ -3,6 +3,8 @@ place where the track changes, through the session's undo stack."""
 
 from __future__ import annotations
 
+import time
+
 import esper
 
 from components.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
@@ -21,9 +23,10 @@ class EditorSystem(esper.Processor):
 
     def process(self) -> None:
         ctx = self.ctx
-        if ctx.mode != "editor" or ctx.dialog is not None or ctx.paused:
-            return
         tool = ctx.tool
+        if ctx.mode != "editor" or ctx.dialog is not None or ctx.paused:
+            self.send(tool.release())  # the mouse went to a dialog or the race: let go
+            return
         camera = ctx.camera
         if ctx.session.refusals != self.refusals:  # an edit was refused: stop dragging
             self.refusals = ctx.session.refusals
@@ -33,6 +36,8 @@ class EditorSystem(esper.Processor):
             if isinstance(intent, PointerDown) and camera is not None:
                 actions += tool.pointer_down(intent, camera, insert_held="e" in ctx.held)
             elif isinstance(intent, PointerMove) and camera is not None:
+                if tool.dragging_point and ctx.session.edit_started is None:
+                    ctx.session.edit_started = time.perf_counter()  # drag → mesh latency
                 actions += tool.pointer_move(intent, camera, ctx.size)
             elif isinstance(intent, PointerUp):
                 actions += tool.pointer_up(intent)
@@ -41,6 +46,10 @@ class EditorSystem(esper.Processor):
             elif isinstance(intent, Key):
                 actions += tool.key(intent)
         actions += tool.held(ctx.held, ctx.ctrl, ctx.frame_dt)
+        self.send(actions)
+
+    @staticmethod
+    def send(actions) -> None:
         for action in actions:
             if action.macro is not None:
                 esper.dispatch_event(COMMAND_EVENT, action.macro)
@@ -68,7 +77,7 @@ class CommandSystem(esper.Processor):
             return
         applied = session.apply(command)
         if applied and self.ctx.tool is not None:
-            self.ctx.tool.after_insert(command)
+            self.ctx.tool.applied(command)
             self.ctx.tool.clamp_selection()
 
     def on_request(self, request: str) -> None:

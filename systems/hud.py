@@ -27,29 +27,43 @@ EDITOR_KEYS = [
     ("E + drag a point", "insert a point after it (end: new segment)"),
     ("Delete", "remove the selected point"),
     ("C  /  L", "checkpoint on a joint / close or open the loop"),
-    ("Ctrl+Z / Ctrl+Y", "undo / redo"),
+    ("Ctrl+Z / Ctrl+Y", "undo / redo (a whole drag is one step)"),
     ("Ctrl+S F5 / Ctrl+O F6", "save / open"),
     ("Ctrl+N", "new track"),
+    ("Home  /  F", "view the whole track / the selected point"),
     ("Tab / F2", "race this track"),
+    ("Esc", "menu"),
 ]
 
 
 def editor_status(ctx) -> str:
+    """The editor's status line: the selected point (index, kind, position, roll, width), or
+    the track in brief; then the latest message (a refusal, undo, saved...)."""
     session, tool = ctx.session, ctx.tool
+    track = session.track
     parts = []
-    if tool is not None and tool.selected is not None and tool.selected < len(session.track.points):
+    if tool is not None and tool.selected is not None and tool.selected < len(track.points):
         from systems.regen import point_kinds
 
         i = tool.selected
-        p = session.track.points[i]
-        kind = point_kinds(session.track)[i]
-        checkpoint = " · checkpoint" if i in session.track.checkpoints else ""
+        p = track.points[i]
+        kind = point_kinds(track)[i]
+        if i == track.segments[0][0]:
+            kind = "start"
+        elif kind == "end":
+            kind = "end of the track"
+        segs = track.segments_of_point(i)
+        where = "segments " + " & ".join(map(str, segs)) if len(segs) > 1 else f"segment {segs[0]}"
+        checkpoint = ", checkpoint" if i in track.checkpoints else ""
         parts.append(
-            f"point {i} ({kind}{checkpoint})  x {p.pos[0]:.1f}  y {p.pos[1]:.1f}  z {p.pos[2]:.1f}"
-            f"  roll {p.roll:.1f}°  width {p.width:.1f} m"
+            f"point {i} ({kind}{checkpoint}, {where})   x {p.pos[0]:.1f}  y {p.pos[1]:.1f}"
+            f"  z {p.pos[2]:.1f}   roll {p.roll:.1f}°   width {p.width:.1f} m"
         )
     else:
-        parts.append("click a point to select it · F1 keys")
+        shape = "circuit" if track.closed else "sprint"
+        length = session.geometry.length if session.geometry is not None else 0.0
+        size = f"{len(track.points)} points in {len(track.segments)} segments"
+        parts.append(f"{shape} of {length:.0f} m, {size} · click a point to select it · F1 keys")
     message = session.status.current()
     if message:
         parts.append(message)

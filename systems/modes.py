@@ -18,6 +18,8 @@ from game.track.trackfile import load_track
 
 from .ui import Dialog
 
+CAR_VIEW_DISTANCE = 80.0  # Tab from the race: the editor looks at the car from this far
+
 
 class ModeSystem(esper.Processor):
     def __init__(self, ctx, window=None, on_race_start=None):
@@ -25,6 +27,13 @@ class ModeSystem(esper.Processor):
         self.window = window
         self.on_race_start = on_race_start  # (re)starts the race on the current track
         self._title = ""
+        self.frame_track()
+
+    def frame_track(self) -> None:
+        """The editor's view of a track just opened: its start, close enough to see the road."""
+        ctx = self.ctx
+        if ctx.tool is not None:
+            ctx.tool.frame_start(ctx.session.geometry, ctx.size)
 
     # --- per frame --------------------------------------------------------------------------
     def process(self) -> None:
@@ -39,7 +48,8 @@ class ModeSystem(esper.Processor):
         requests, ctx.requests = ctx.requests, []
         for request in requests:
             self.handle(request)
-        if ctx.session.autosave_due():
+        dragging = ctx.tool is not None and ctx.tool.dragging_point
+        if not dragging and ctx.session.autosave_due():
             ctx.session.autosave()
         title = ctx.session.title()
         if self.window is not None and title != self._title:
@@ -78,6 +88,8 @@ class ModeSystem(esper.Processor):
 
     def to_race(self) -> None:
         ctx = self.ctx
+        if ctx.tool is not None:
+            ctx.tool.release()
         ctx.session.end_gesture()
         if ctx.session.dirty:
             ctx.session.autosave()  # switching to race writes the recovery file
@@ -90,17 +102,25 @@ class ModeSystem(esper.Processor):
         ctx = self.ctx
         ctx.switch_mode(EDITOR)
         ctx.paused = False
-        car_pos = self.car_position()
-        if car_pos is not None and ctx.orbit is not None:
-            ctx.orbit.target = np.array(car_pos, dtype=np.float64)
-            ctx.orbit.distance = 80.0
+        car = self.car_state()
+        if car is not None and ctx.orbit is not None:  # look over the car, the way it faces
+            ctx.orbit.target = np.array(car.position, dtype=np.float64)
+            ctx.orbit.distance = CAR_VIEW_DISTANCE
+            fwd = np.asarray(car.forward, dtype=np.float64)
+            if np.hypot(fwd[0], fwd[2]) > 1e-6:
+                ctx.orbit.yaw = float(np.degrees(np.arctan2(-fwd[0], -fwd[2]))) % 360.0
+            ctx.orbit.pitch = 35.0
 
-    def car_position(self):
+    def car_state(self):
         from components.car import Car
 
         for _, car in esper.get_component(Car):
-            return car.state.position
+            return car.state
         return None
+
+    def car_position(self):
+        car = self.car_state()
+        return None if car is None else car.position
 
     def pause_menu(self) -> None:
         ctx = self.ctx
@@ -115,6 +135,9 @@ class ModeSystem(esper.Processor):
         if ctx.mode == RACE:
             items.append(("Restart race", lambda: (resume(), self.on_race_start and
                                                    self.on_race_start())))  # fmt: skip
+        else:
+            items += [("Save", lambda: (resume(), self.handle("save"))),
+                      ("New track", lambda: (resume(), self.handle("new")))]  # fmt: skip
         items += [("Open track...", lambda: (resume(), self.handle("open"))),
                   ("Keys", lambda: (resume(), setattr(ctx, "show_help", True))),
                   ("Quit", lambda: (resume(), self.request_quit()))]  # fmt: skip
@@ -133,11 +156,13 @@ class ModeSystem(esper.Processor):
         elif then:
             then()
 
-    def save_as_dialog(self, then=None) -> None:
+    def save_as_dialog(self, then=None, text: str | None = None) -> None:
         session = self.ctx.session
         start = session.path.stem if session.path else sanitize_name(session.track.name)
         if session.shipped:
             start = f"my {start}"
+        if text is not None:
+            start = text
 
         def submit(name: str) -> None:
             self._save_as(name, then)
@@ -161,7 +186,7 @@ class ModeSystem(esper.Processor):
             target = session.save_as_target(name)
             ctx.dialog = Dialog(f"{target.name} exists: overwrite it?", [
                 ("Overwrite", lambda: self._save_as(name, then, overwrite=True)),
-                ("Cancel", lambda: self.save_as_dialog(then)),
+                ("Cancel", lambda: self.save_as_dialog(then, name)),
             ])  # fmt: skip
             return
         ctx.dialog = None
@@ -192,26 +217,29 @@ class ModeSystem(esper.Processor):
         except TrackError as err:
             session.status.show(str(err), 8.0)
             return
-        session.replace(track, Path(path))
-        self._after_replace()
+        if session.replace(track, Path(path)):
+            self._after_replace()
+            session.status.show(f"opened {Path(path).name}", 3.0)
 
     def new(self) -> None:
-        self.ctx.session.replace(new_track(), None)
-        self._after_replace()
+        if self.ctx.session.replace(new_track(), None):
+            self._after_replace()
+            self.ctx.session.status.show("a new track: E+drag from its end adds a segment", 6.0)
 
     def _after_replace(self) -> None:
         ctx = self.ctx
         if ctx.tool is not None:
+            ctx.tool.release()
             ctx.tool.selected = None
-        if ctx.orbit is not None:
-            ctx.orbit.frame(np.array([p.pos for p in ctx.session.track.points]))
+        self.frame_track()
         if ctx.mode == RACE and self.on_race_start:
             ctx.session.rebuild()
             self.on_race_start()
 
     def request_quit(self) -> None:
         def leave():
-            clear_recovery()
+            if self.ctx.session.recovery_written:
+                clear_recovery()
             self.ctx.quit = True
 
         self.unless_unsaved(leave)
@@ -224,10 +252,11 @@ class ModeSystem(esper.Processor):
         track, original = found
 
         def restore():
-            self.ctx.session.replace(track, None)
-            self.ctx.session.path = original
-            self._after_replace()
-            self.ctx.session.status.show("restored the unsaved track: save it with Ctrl+S")
+            session = self.ctx.session
+            if session.replace(track, original, saved=False):
+                session.recovery_written = True  # this session looks after the file now
+                self._after_replace()
+                session.status.show("restored the unsaved track: save it with Ctrl+S", 8.0)
 
         stamp = time.strftime("%H:%M", time.localtime(_recovery_time()))
         self.ctx.dialog = Dialog(f"Restore unsaved work on {track.name!r} from {stamp}?", [

@@ -30,13 +30,16 @@ class RegenerationSystem(esper.Processor):
         self.ctx = ctx
         self.renderer = renderer
         self.structure = -1
-        self.last_ms: list[float] = []  # drag → mesh on the GPU, for the benchmark
+        self.last_ms: list[float] = []  # rebuild and upload, every time something changed
+        self.latency_ms: list[float] = []  # drag event handled → its mesh on the GPU
+        self.finish_gpu = False  # benchmarks: wait for the upload to reach the GPU (glFinish)
 
     def process(self) -> None:
         ctx = self.ctx
         session = ctx.session
         if session.pending is not None and not session.pending and \
                 self.structure == session.structure_version:  # fmt: skip
+            session.edit_started = None  # the motion changed nothing
             return
         t0 = time.perf_counter()
         changed = session.rebuild()
@@ -47,7 +50,15 @@ class RegenerationSystem(esper.Processor):
         else:
             self.sync_points()
         ctx.geometry_version += 1
-        self.last_ms.append((time.perf_counter() - t0) * 1e3)
+        if self.finish_gpu and self.renderer is not None:
+            from OpenGL import GL
+
+            GL.glFinish()
+        now = time.perf_counter()
+        self.last_ms.append((now - t0) * 1e3)
+        if session.edit_started is not None:
+            self.latency_ms.append((now - session.edit_started) * 1e3)
+            session.edit_started = None
 
     # --- entities ---------------------------------------------------------------------------
     def resync_all(self) -> None:
@@ -81,8 +92,11 @@ class RegenerationSystem(esper.Processor):
         self.sync_points()
         if self.renderer is not None:
             self.renderer.update_track(geom, changed)
-        if self.ctx.physics_world is not None:
-            self.ctx.physics_world.rebuild()
+        world = self.ctx.physics_world
+        if world is not None and self.ctx.mode == "race":
+            world.rebuild()
+        else:  # an edit in the editor: the race builds its physics world when it starts
+            self.ctx.physics_world = None
 
     def sync_points(self) -> None:
         track = self.ctx.session.track

@@ -1,0 +1,108 @@
+"""Simulation benchmark: `python benchmarks/bench_drive.py [TRACK] [--laps N] [--boost]`.
+
+The autopilot races the track headless, as `gforce drive` does, and the time of every call is
+split into physics, autopilot and race rules. Prints simulated seconds per wall second (the
+ratio to real time; target ≥ 30×, i.e. ≤ 0.28 ms per 120 Hz step) against a baseline measured
+in the same run: the cost of one small numpy operation on this machine, so the step's cost
+can also be read as "so many numpy calls".
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from game.physics.autopilot import Autopilot  # noqa: E402
+from game.physics.car import new_car, step  # noqa: E402
+from game.physics.world import World  # noqa: E402
+from game.race import Race  # noqa: E402
+from game.track.build import TrackGeometry  # noqa: E402
+from game.track.trackfile import load_track  # noqa: E402
+
+DT = 1.0 / 120.0
+TARGET_RATIO = 30.0
+
+
+def numpy_op_cost(repeats: int = 20000) -> float:
+    """Seconds per small numpy operation (a (200, 3) array minus a 3-vector)."""
+    a = np.random.default_rng(0).normal(size=(200, 3))
+    v = np.ones(3)
+    start = time.perf_counter()
+    for _ in range(repeats):
+        a - v  # noqa: B018
+    return (time.perf_counter() - start) / repeats
+
+
+def run(path: str, laps: int, boost: bool) -> dict:
+    track = load_track(path)
+    geom = TrackGeometry(track)
+    world = World(geom)
+    race = Race(geom, laps=laps, countdown=0.0, line=world.line)
+    car = new_car(world, 0.0)
+    pilot = Autopilot(geom, boost=boost, params=car.params)
+    clock = time.perf_counter
+    t_pilot = t_physics = t_race = 0.0
+    steps = 0
+    limit = 120 * (60 + laps * max(120.0, geom.length / 4.0))
+    while not race.finished and steps < limit:
+        a = clock()
+        controls = pilot.controls(car)
+        b = clock()
+        events = step(car, controls, world, DT)
+        c = clock()
+        race.update(car, events, DT)
+        d = clock()
+        t_pilot += b - a
+        t_physics += c - b
+        t_race += d - c
+        steps += 1
+    wall = t_pilot + t_physics + t_race
+    return {
+        "track": track.name, "length_m": geom.length, "chunks": world.index.count,
+        "completed": race.finished, "laps": [lap.time for lap in race.laps], "steps": steps,
+        "sim_seconds": steps * DT, "wall_seconds": wall, "ratio": steps * DT / wall,
+        "ms_per_step": 1e3 * wall / steps, "physics_ms": 1e3 * t_physics / steps,
+        "autopilot_ms": 1e3 * t_pilot / steps, "race_ms": 1e3 * t_race / steps,
+    }  # fmt: skip
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("track", nargs="?", default=str(ROOT / "tracks" / "default.trk"))
+    ap.add_argument("--laps", type=int, default=2)
+    ap.add_argument("--boost", action="store_true")
+    ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    args = ap.parse_args(argv)
+    op = numpy_op_cost()
+    r = run(args.track, args.laps, args.boost)
+    r["numpy_op_us"] = op * 1e6
+    r["numpy_ops_per_step"] = r["ms_per_step"] * 1e-3 / op
+    r["target_met"] = r["ratio"] >= TARGET_RATIO
+    if args.json:
+        print(json.dumps(r))
+    else:
+        print(f"{r['track']}: {r['length_m']:.0f} m, {r['chunks']} chunks, {len(r['laps'])} "
+              f"lap(s) {'with' if args.boost else 'without'} boost, completed: "
+              f"{r['completed']}")  # fmt: skip
+        print(
+            f"{r['steps']} steps: {r['sim_seconds']:.1f} s simulated in "
+            f"{r['wall_seconds']:.2f} s → {r['ratio']:.0f}× real time "
+            f"(target ≥ {TARGET_RATIO:.0f}×: {'met' if r['target_met'] else 'NOT met'})"
+        )
+        print(f"per step {r['ms_per_step']:.3f} ms: physics {r['physics_ms']:.3f}, autopilot "
+              f"{r['autopilot_ms']:.3f}, race {r['race_ms']:.3f}")  # fmt: skip
+        print(f"baseline: a small numpy operation costs {r['numpy_op_us']:.2f} µs here, so a "
+              f"step costs as much as {r['numpy_ops_per_step']:.0f} of them")  # fmt: skip
+    return 0 if r["completed"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,373 @@
+"""The 2D overlay: panels and text drawn in pixels over the 3D view.
+
+Text comes from pygame.font through a glyph atlas (see GlyphAtlas); panels sample a white
+block of the same texture, so a whole HUD is one vertex upload and one draw call.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from pathlib import Path
+
+import numpy as np
+import pygame
+
+from .buffers import GpuMesh
+from .gl import GL
+from .scene import Hud
+from .shaders import Program
+
+VERTEX = np.dtype([("pos", np.float32, 2), ("uv", np.float32, 2), ("color", np.uint8, 4),
+                   ("box", np.float32, 4), ("radius", np.float32)])  # fmt: skip
+CACHE_SIZE = 384
+# pygame's own font, opened by path: Font(None, n) scales n by 0.6875 for old times' sake.
+FONT = Path(pygame.__file__).parent / "freesansbold.ttf"
+
+WHITE = (1.0, 1.0, 1.0, 1.0)
+DIM = (0.78, 0.82, 0.88, 1.0)
+AMBER = (1.0, 0.76, 0.18, 1.0)
+GREEN = (0.35, 0.92, 0.45, 1.0)
+RED = (1.0, 0.33, 0.3, 1.0)
+PANEL = (0.04, 0.05, 0.08, 0.58)
+SHADOW = (0.0, 0.0, 0.0, 0.6)
+
+
+def format_time(t: float | None) -> str:
+    if t is None:
+        return "-:--.---"
+    ms = int(round(max(t, 0.0) * 1000))
+    return f"{ms // 60000}:{ms // 1000 % 60:02d}.{ms % 1000:03d}"
+
+
+def format_diff(d: float) -> str:
+    return f"{'-' if d < 0 else '+'}{abs(d):.3f}"
+
+
+class GlyphAtlas:
+    """Glyphs rendered by pygame.font once per (character, pixel size) into one texture.
+
+    Strings are laid out from these glyphs and the layouts are cached by (string, size), so
+    a label that does not change costs neither rendering nor layout; one texture means the
+    whole HUD is a single draw call. When the atlas fills up (many window sizes) it starts over.
+    """
+
+    SIZE = 1024
+    PAD = 1
+
+    def __init__(self):
+        self._fonts: dict[int, pygame.font.Font] = {}
+        self._glyphs: dict[tuple[str, int], tuple] = {}
+        self._layouts: OrderedDict[tuple[str, int], tuple] = OrderedDict()
+        self.tex = GL.glGenTextures(1)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.tex)
+        GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA8, self.SIZE, self.SIZE, 0, GL.GL_RGBA,
+                        GL.GL_UNSIGNED_BYTE, None)  # fmt: skip
+        for name in (GL.GL_TEXTURE_MIN_FILTER, GL.GL_TEXTURE_MAG_FILTER):
+            GL.glTexParameteri(GL.GL_TEXTURE_2D, name, GL.GL_LINEAR)
+        for name in (GL.GL_TEXTURE_WRAP_S, GL.GL_TEXTURE_WRAP_T):
+            GL.glTexParameteri(GL.GL_TEXTURE_2D, name, GL.GL_CLAMP_TO_EDGE)
+        self.renders = 0  # glyphs rendered so far (the tests check that caching works)
+        self._reset()
+
+    def _reset(self) -> None:
+        self._glyphs.clear()
+        self._layouts.clear()
+        self._x, self._y, self._row = 0, 0, 0
+        # A white block for panels: their quads sample its centre.
+        white = np.full((4, 4, 4), 255, np.uint8)
+        self._put(white, 4, 4)
+        self.white_uv = ((1.5) / self.SIZE, 1.5 / self.SIZE, 2.5 / self.SIZE, 2.5 / self.SIZE)
+
+    def font(self, size: int) -> pygame.font.Font:
+        f = self._fonts.get(size)
+        if f is None:
+            if not pygame.font.get_init():
+                pygame.font.init()
+            f = self._fonts[size] = pygame.font.Font(FONT if FONT.exists() else None, size)
+        return f
+
+    def _put(self, rgba: np.ndarray, w: int, h: int) -> tuple[int, int] | None:
+        if self._x + w + self.PAD > self.SIZE:
+            self._x, self._y, self._row = 0, self._y + self._row + self.PAD, 0
+        if self._y + h > self.SIZE:
+            return None
+        x, y = self._x, self._y
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.tex)
+        GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
+        GL.glTexSubImage2D(GL.GL_TEXTURE_2D, 0, x, y, w, h, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE,
+                           np.ascontiguousarray(rgba))  # fmt: skip
+        self._x += w + self.PAD
+        self._row = max(self._row, h)
+        return x, y
+
+    def glyph(self, ch: str, size: int) -> tuple:
+        """(u0, v0, u1, v1, x offset, y offset, width, height, advance) of one character.
+
+        The glyph is cropped to its visible pixels: blending empty texels still costs fill.
+        """
+        key = (ch, size)
+        g = self._glyphs.get(key)
+        if g is not None:
+            return g
+        font = self.font(size)
+        surf = font.render(ch, True, (255, 255, 255))  # white: tinted when drawn
+        w, h = surf.get_size()
+        metrics = font.metrics(ch)
+        advance = metrics[0][4] if metrics and metrics[0] else w
+        rgba = np.frombuffer(pygame.image.tobytes(surf, "RGBA", False), np.uint8)
+        rgba = rgba.reshape(h, w, 4) if w and h else np.zeros((0, 0, 4), np.uint8)
+        cols = np.flatnonzero(rgba[..., 3].any(axis=0))
+        rows = np.flatnonzero(rgba[..., 3].any(axis=1))
+        if not len(cols):
+            g = self._glyphs[key] = (0.0, 0.0, 0.0, 0.0, 0, 0, 0, 0, advance)
+            return g
+        x0, x1, y0, y1 = cols[0], cols[-1] + 1, rows[0], rows[-1] + 1
+        crop = rgba[y0:y1, x0:x1]
+        cw, chh = x1 - x0, y1 - y0
+        spot = self._put(crop, cw, chh)
+        if spot is None:  # full: start over (the caller's layouts are dropped too)
+            self._reset()
+            spot = self._put(crop, cw, chh)
+        x, y = spot
+        n = self.SIZE
+        g = (x / n, y / n, (x + cw) / n, (y + chh) / n, int(x0), int(y0), cw, chh, advance)
+        self._glyphs[key] = g
+        self.renders += 1
+        return g
+
+    def layout(self, text: str, size: int) -> tuple[np.ndarray, float, float]:
+        """Glyph quads (n, 8): x0, y0, x1, y1, u0, v0, u1, v1 from the text's top left."""
+        key = (text, size)
+        item = self._layouts.get(key)
+        if item is not None:
+            self._layouts.move_to_end(key)
+            return item
+        rows, x = [], 0.0
+        for ch in text:
+            u0, v0, u1, v1, ox, oy, w, h, adv = self.glyph(ch, size)
+            if w:
+                rows.append((x + ox, oy, x + ox + w, oy + h, u0, v0, u1, v1))
+            x += adv
+        quads = np.array(rows, dtype=np.float64).reshape(-1, 8)
+        item = self._layouts[key] = (quads, x, float(self.font(size).get_height()))
+        while len(self._layouts) > CACHE_SIZE:
+            self._layouts.popitem(last=False)
+        return item
+
+    def delete(self) -> None:
+        GL.glDeleteTextures(1, [self.tex])
+
+
+class HudRenderer:
+    def __init__(self):
+        self.program = Program("ui")
+        self.gpu = GpuMesh(np.zeros(0, dtype=VERTEX), dynamic=True)
+        self.atlas = GlyphAtlas()
+        self._blocks: list[np.ndarray] = []  # rows: rect 4, uv 4, radius, 4 corner colours
+        self.k = 1.0
+
+    # --- primitives (pixels, y down) ----------------------------------------------------------
+    def _add(self, rects, uvs, colors, radius: float) -> None:
+        rects = np.asarray(rects, dtype=np.float64).reshape(-1, 4)
+        n = len(rects)
+        c = np.asarray(colors, dtype=np.float64)
+        c = np.broadcast_to(c, (4, 4)) if c.ndim == 1 else c  # one colour or tl, tr, br, bl
+        block = np.empty((n, 25))
+        block[:, 0:4] = rects
+        block[:, 4:8] = uvs
+        block[:, 8] = radius
+        block[:, 9:] = c.reshape(-1)
+        self._blocks.append(block)
+
+    def panel(self, x, y, w, h, color=PANEL, radius: float | None = None) -> None:
+        r = 10.0 * self.k if radius is None else radius
+        self._add((x, y, x + w, y + h), self.atlas.white_uv, color, min(r, w / 2, h / 2))
+
+    def text(self, s: str, x, y, size: float, color=WHITE, anchor: str = "tl",
+             shadow: bool = False) -> tuple[float, float]:  # fmt: skip
+        """Draw s with its anchor ('t'/'m'/'b' + 'l'/'c'/'r') at (x, y); returns its size.
+
+        Text on a panel needs no shadow; text straight over the scene should have one."""
+        if not s:
+            return 0.0, 0.0
+        quads, w, h = self.atlas.layout(s, max(6, int(round(size * self.k))))
+        if anchor[1] == "c":
+            x -= w / 2
+        elif anchor[1] == "r":
+            x -= w
+        if anchor[0] == "m":
+            y -= h / 2
+        elif anchor[0] == "b":
+            y -= h
+        if len(quads):
+            x, y = round(x), round(y)
+            if shadow:
+                off = max(1, round(2 * self.k))
+                rects = quads[:, :4] + (x + off, y + off, x + off, y + off)
+                self._add(rects, quads[:, 4:], (*SHADOW[:3], SHADOW[3] * color[3]), -1.0)
+            self._add(quads[:, :4] + (x, y, x, y), quads[:, 4:], color, -1.0)
+        return w, h
+
+    def text_width(self, s: str, size: float) -> float:
+        return self.atlas.layout(s, max(6, int(round(size * self.k))))[1] if s else 0.0
+
+    # --- the HUD ------------------------------------------------------------------------------
+    def draw(self, hud: Hud | None, size, time_s: float = 0.0) -> None:
+        if hud is None:
+            return
+        w, h = size
+        self.k = k = max(0.5, h / 720.0)
+        self._blocks = []
+        self._race_panel(hud, k)
+        self._speed(hud, w, h, k, time_s)
+        if hud.title:
+            tw = self.text_width(hud.title, 22) + 36 * k
+            self.panel(w / 2 - tw / 2, 14 * k, tw, 36 * k, radius=18 * k)
+            self.text(hud.title, w / 2, 32 * k, 22, WHITE, "mc")
+        if hud.status:
+            self.panel(0, h - 30 * k, w, 30 * k, (0.03, 0.04, 0.06, 0.7), radius=0)
+            self.text(hud.status, 14 * k, h - 15 * k, 18, DIM, "ml")
+        if hud.message:
+            self.text(hud.message, w / 2, h * 0.36, 76, WHITE, "mc", shadow=True)
+            if hud.submessage:
+                self.text(hud.submessage, w / 2, h * 0.36 + 58 * k, 28, DIM, "mc", shadow=True)
+        if hud.countdown is not None:
+            go = not isinstance(hud.countdown, int) or hud.countdown <= 0
+            label = "GO!" if go else str(hud.countdown)
+            self.text(label, w / 2, h * 0.4, 180, GREEN if go else AMBER, "mc", shadow=True)
+        if hud.menu:
+            self._menu(hud, w, h, k)
+        if hud.help:
+            self._help(hud, w, h, k)
+        self._flush(size)
+
+    def _race_panel(self, hud: Hud, k: float) -> None:
+        rows = []  # (text, size, colour, right text, right colour)
+        if hud.lap is not None:
+            lap = f"LAP {hud.lap}" + (f" / {hud.laps}" if hud.laps else "")
+            rows.append((lap, 22, AMBER, None, None))
+        if hud.lap_time is not None:
+            rows.append((format_time(hud.lap_time), 46, WHITE, None, None))
+        if hud.best_lap is not None or hud.last_lap is not None:
+            rows.append(("BEST", 18, DIM, format_time(hud.best_lap), WHITE))
+            rows.append(("LAST", 18, DIM, format_time(hud.last_lap), WHITE))
+        for sp in hud.splits[-6:]:
+            diff = None if sp.diff is None else format_diff(sp.diff)
+            col = DIM if sp.diff is None else (GREEN if sp.diff < 0 else RED if sp.diff > 0
+                                              else WHITE)  # fmt: skip
+            rows.append((f"{sp.label}  {format_time(sp.time)}", 18, WHITE, diff, col))
+        if not rows:
+            return
+        x, y, pw = 20 * k, 20 * k, 290 * k
+        heights = [r[1] * 1.12 * k for r in rows]
+        self.panel(x, y, pw, sum(heights) + 24 * k)
+        y += 12 * k
+        for (s, sz, col, right, rcol), rh in zip(rows, heights, strict=True):
+            self.text(s, x + 16 * k, y + rh / 2, sz, col, "ml")
+            if right:
+                self.text(right, x + pw - 16 * k, y + rh / 2, sz, rcol, "mr")
+            y += rh
+
+    def _speed(self, hud: Hud, w, h, k: float, time_s: float) -> None:
+        if hud.speed is None and hud.engine_temp is None:
+            return
+        pw, ph = 250 * k, (138 if hud.engine_temp is not None else 96) * k
+        x, y = w - pw - 20 * k, h - ph - 20 * k - (30 * k if hud.status else 0)
+        self.panel(x, y, pw, ph)
+        if hud.speed is not None:
+            self.text(f"{abs(hud.speed):.0f}", x + pw - 82 * k, y + 56 * k, 78, WHITE, "br")
+            self.text("km/h", x + pw - 18 * k, y + 50 * k, 22, DIM, "br")
+        if hud.engine_temp is None:
+            return
+        t = min(max(hud.engine_temp, 0.0), 1.0)
+        by, bw, bh = y + ph - 34 * k, pw - 32 * k, 12 * k
+        label, col = "ENGINE", DIM
+        if hud.overheated:
+            flash = 0.55 + 0.45 * abs(np.sin(time_s * 6.0))
+            label, col = "OVERHEATED", (RED[0], RED[1], RED[2], flash)
+        elif hud.boosting:
+            label, col = "BOOST", AMBER
+        self.text(label, x + 16 * k, by - 6 * k, 16, col, "bl")
+        self.text(f"{t * 100:.0f}%", x + pw - 16 * k, by - 6 * k, 16, DIM, "br")
+        self.panel(x + 16 * k, by, bw, bh, (0.0, 0.0, 0.0, 0.5), radius=bh / 2)
+        if t > 0.0:
+            cool, hot = (0.25, 0.8, 0.95, 1.0), (1.0, 0.5 - 0.4 * t, 0.1, 1.0)
+            mid = tuple(c0 + (c1 - c0) * t for c0, c1 in zip(cool, hot, strict=True))
+            fw = max(bh, bw * t)
+            self.panel(x + 16 * k, by, fw, bh, (cool, mid, mid, cool), radius=bh / 2)
+
+    def _menu(self, hud: Hud, w, h, k: float) -> None:
+        m = hud.menu
+        pw = max(360 * k, max(self.text_width(s, 30) for s in [m.title, *m.items]) + 90 * k)
+        ph = (90 + 50 * len(m.items)) * k
+        x, y = w / 2 - pw / 2, h / 2 - ph / 2
+        self.panel(0, 0, w, h, (0.0, 0.0, 0.0, 0.35), radius=0)
+        self.panel(x, y, pw, ph, (0.04, 0.05, 0.08, 0.85), radius=14 * k)
+        self.text(m.title, w / 2, y + 42 * k, 40, WHITE, "mc")
+        for i, item in enumerate(m.items):
+            iy = y + (100 + 50 * i) * k
+            if i == m.selected:
+                self.panel(x + 24 * k, iy - 20 * k, pw - 48 * k, 40 * k, (1.0, 0.76, 0.18, 0.9),
+                           radius=20 * k)  # fmt: skip
+                self.text(item, w / 2, iy, 30, (0.08, 0.08, 0.1, 1.0), "mc")
+            else:
+                self.text(item, w / 2, iy, 30, DIM, "mc")
+
+    def _help(self, hud: Hud, w, h, k: float) -> None:
+        rows = hud.help
+        key_w = max(self.text_width(a, 20) for a, _ in rows)
+        act_w = max(self.text_width(b, 20) for _, b in rows)
+        line = 28 * k
+        pw = key_w + act_w + 80 * k
+        ph = line * len(rows) + 90 * k
+        x, y = w / 2 - pw / 2, max(10 * k, h / 2 - ph / 2)
+        self.panel(x, y, pw, ph, (0.04, 0.05, 0.08, 0.82), radius=14 * k)
+        self.text("KEYS", w / 2, y + 34 * k, 30, WHITE, "mc")
+        for i, (keys, action) in enumerate(rows):
+            ry = y + 74 * k + line * i
+            self.text(keys, x + 30 * k + key_w, ry, 20, AMBER, "mr")
+            self.text(action, x + 50 * k + key_w, ry, 20, WHITE, "ml")
+
+    def _vertices(self) -> np.ndarray:
+        q = np.concatenate(self._blocks)
+        corner = np.array([(0, 0), (1, 0), (1, 1), (0, 0), (1, 1), (0, 1)], dtype=np.float64)
+        color_of = np.array([0, 1, 2, 0, 2, 3])  # corners tl, tr, br, bl
+        x0, y0, x1, y1 = (q[:, i, None] for i in range(4))
+        w, h = x1 - x0, y1 - y0
+        v = np.empty((len(q), 6), dtype=VERTEX)
+        v["pos"] = np.stack((x0 + corner[:, 0] * w, y0 + corner[:, 1] * h), -1)
+        v["uv"] = np.stack((q[:, 4, None] + corner[:, 0] * (q[:, 6, None] - q[:, 4, None]),
+                            q[:, 5, None] + corner[:, 1] * (q[:, 7, None] - q[:, 5, None])), -1)
+        colors = q[:, 9:].reshape(-1, 4, 4)[:, color_of]
+        v["color"] = np.round(np.clip(colors, 0, 1) * 255).astype(np.uint8)
+        v["box"] = np.concatenate((np.stack(((corner[:, 0] - 0.5) * w, (corner[:, 1] - 0.5) * h),
+                                            -1),
+                                   np.broadcast_to(np.stack((w / 2, h / 2), -1), (len(q), 6, 2))),
+                                  -1)  # fmt: skip
+        v["radius"] = q[:, 8, None]
+        return v.reshape(-1)
+
+    def _flush(self, size) -> None:
+        if not self._blocks:
+            return
+        verts = self._vertices()
+        self.gpu.upload(verts)
+        p = self.program.use()
+        p.set_vec2("u_size", size)
+        p.set_int("u_tex", 0)
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.atlas.tex)
+        GL.glDisable(GL.GL_DEPTH_TEST)
+        GL.glDisable(GL.GL_CULL_FACE)
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+        self.gpu.bind()
+        self.gpu.draw()
+        GL.glDisable(GL.GL_BLEND)
+        GL.glEnable(GL.GL_CULL_FACE)
+        GL.glEnable(GL.GL_DEPTH_TEST)
+
+    def delete(self) -> None:
+        self.atlas.delete()
+        self.gpu.delete()
+        self.program.delete()

@@ -1,0 +1,96 @@
+"""Plain data the renderer draws besides the track: gates, editor overlays, the HUD and the
+look of the world. No logic and no OpenGL: the game's systems fill these in each frame."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+# Gate kinds and states.
+START, CHECKPOINT, FINISH = "start", "checkpoint", "finish"
+NEXT, PASSED, IDLE = "next", "passed", "idle"
+
+
+@dataclass
+class Gate:
+    """An arch across the track at a centre-line frame (right = forward x up)."""
+
+    position: np.ndarray  # (3,) centre of the road surface
+    forward: np.ndarray  # (3,) track tangent
+    up: np.ndarray  # (3,) road normal
+    width: float  # road width between the walls (m)
+    kind: str = CHECKPOINT  # START, CHECKPOINT or FINISH
+    state: str = IDLE  # NEXT (the one to drive through), PASSED or IDLE
+
+
+@dataclass
+class Markers:
+    """Round screen-facing markers (control points), one colour each."""
+
+    positions: np.ndarray  # (N, 3)
+    colors: np.ndarray  # (N, 3) or (N, 4), 0..1
+    size: float | np.ndarray = 14.0  # diameter in pixels, one for all or (N,)
+    on_top: bool = True  # also show, dimmed, where the track hides them
+
+
+@dataclass
+class Lines:
+    """Screen-space lines: a polyline through the points, or separate (a, b) pairs."""
+
+    points: np.ndarray  # (N, 3)
+    color: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    width: float = 2.0  # pixels
+    closed: bool = False
+    pairs: bool = False  # points are a0, b0, a1, b1, ...
+    on_top: bool = True
+
+
+@dataclass
+class Split:
+    label: str  # "CP 1"
+    time: float  # seconds since the lap started
+    diff: float | None = None  # against the best lap: negative is faster (green)
+
+
+@dataclass
+class Menu:
+    title: str
+    items: list[str]
+    selected: int = 0
+
+
+@dataclass
+class Hud:
+    """What the overlay shows; None or empty hides an element."""
+
+    speed: float | None = None  # km/h
+    lap: int | None = None
+    laps: int | None = None
+    lap_time: float | None = None
+    best_lap: float | None = None
+    last_lap: float | None = None
+    splits: list[Split] = field(default_factory=list)
+    engine_temp: float | None = None  # 0 cold .. 1 overheated
+    boosting: bool = False
+    overheated: bool = False
+    countdown: int | str | None = None  # 3, 2, 1, "GO"
+    message: str | None = None  # big centred text ("FINISH")
+    submessage: str | None = None  # smaller line under it
+    title: str | None = None  # top centre (track name, "EDITOR")
+    status: str = ""  # bottom status line
+    help: list[tuple[str, str]] | None = None  # (keys, action) rows of the help overlay
+    menu: Menu | None = None
+
+
+@dataclass
+class Environment:
+    """Sun, sky and haze. Colours are linear-ish 0..1 RGB; the fog fades into the sky."""
+
+    sun_dir: tuple[float, float, float] = (0.45, 0.62, 0.35)  # towards the sun
+    sun_color: tuple[float, float, float] = (1.0, 0.94, 0.82)
+    zenith: tuple[float, float, float] = (0.23, 0.45, 0.80)
+    horizon: tuple[float, float, float] = (0.72, 0.82, 0.92)
+    ambient_sky: tuple[float, float, float] = (0.36, 0.42, 0.52)
+    ambient_ground: tuple[float, float, float] = (0.30, 0.30, 0.26)
+    fog_distance: float = 650.0  # metres where the haze reaches 63 %

@@ -1,0 +1,194 @@
+"""Textures made with numpy at start-up: asphalt with markings and curbs, concrete, the
+start/finish checker and grass. Images are (H, W, 4) uint8 with x across a face (u) and
+y along the track (v); every image tiles seamlessly in both directions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .gl import GL
+
+SIZE = 512  # texels per layer side
+ROAD_PERIOD = 12.0  # metres of road per texture repeat
+WALL_PERIOD = 4.0  # metres per concrete panel
+CHECKER_LENGTH = 3.0  # metres of the start/finish band along the track
+LAYER_ROAD, LAYER_CONCRETE, LAYER_CHECKER = 0, 1, 2
+GRASS_PERIOD = 40.0  # metres of ground per grass texture repeat
+
+_ANISOTROPY = 0x84FE  # GL_TEXTURE_MAX_ANISOTROPY(_EXT)
+_MAX_ANISOTROPY = 0x84FF
+
+
+def value_noise(rng: np.random.Generator, size: int, cells: int) -> np.ndarray:
+    """Smooth tileable noise in [0, 1]: a random grid of `cells` per side, cubic-interpolated."""
+    grid = rng.random((cells, cells))
+    t = np.arange(size) * cells / size
+    i0 = np.floor(t).astype(int)
+    f = t - i0
+    f = f * f * (3.0 - 2.0 * f)
+    i1 = (i0 + 1) % cells
+    rows = grid[i0] * (1 - f)[:, None] + grid[i1] * f[:, None]
+    return rows[:, i0] * (1 - f)[None, :] + rows[:, i1] * f[None, :]
+
+
+def fractal_noise(rng: np.random.Generator, size: int, base: int, octaves: int) -> np.ndarray:
+    out = np.zeros((size, size))
+    amp, total = 1.0, 0.0
+    for k in range(octaves):
+        cells = min(size, base * 2**k)
+        out += amp * value_noise(rng, size, cells)
+        total += amp
+        amp *= 0.55
+    return out / total
+
+
+def _box(coord: np.ndarray, lo: float, hi: float, soft: float) -> np.ndarray:
+    """1 inside [lo, hi], 0 outside, with linear edges `soft` wide (anti-aliased paint)."""
+    a = np.clip((coord - lo) / soft + 0.5, 0, 1)
+    b = np.clip((hi - coord) / soft + 0.5, 0, 1)
+    return a * b
+
+
+def _rgba(rgb: np.ndarray) -> np.ndarray:
+    out = np.empty(rgb.shape[:2] + (4,), dtype=np.uint8)
+    out[..., :3] = np.clip(rgb * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    out[..., 3] = 255
+    return out
+
+
+def road_image(size: int = SIZE, seed: int = 1) -> np.ndarray:
+    """Asphalt across the full road width u in [0, 1], ROAD_PERIOD metres along v."""
+    rng = np.random.default_rng(seed)
+    u = (np.arange(size) + 0.5) / size  # across
+    v = (np.arange(size) + 0.5) / size * ROAD_PERIOD  # along, metres
+    uu, vv = np.meshgrid(u, v)
+    px = 1.0 / size  # one texel in u
+    grain = fractal_noise(rng, size, 8, 6)
+    speck = rng.random((size, size))
+    shade = 0.25 + 0.07 * (grain - 0.5) + 0.06 * (speck > 0.93) - 0.03 * (speck < 0.05)
+    wear = np.exp(-(((uu - 0.33) / 0.06) ** 2)) + np.exp(-(((uu - 0.67) / 0.06) ** 2))
+    shade = shade - 0.025 * wear  # the racing line is darker with rubber
+    rgb = np.repeat(shade[..., None], 3, axis=2) * np.array([1.0, 1.0, 1.06])
+    paint = fractal_noise(rng, size, 16, 3)
+    white = np.array([0.93, 0.93, 0.9]) * (0.82 + 0.18 * paint)[..., None]
+    # Solid edge lines, a dashed centre line (3 m paint, 3 m gap), curbs 0.6 m wide.
+    edge = _box(uu, 0.07, 0.085, px) + _box(uu, 0.915, 0.93, px)
+    dash = _box(uu, 0.4925, 0.5075, px) * _box(np.mod(vv, 6.0), 0.0, 3.0, ROAD_PERIOD * px)
+    lines = np.clip(edge + dash, 0, 1)[..., None]
+    rgb = rgb * (1 - lines) + white * lines
+    curb = np.clip(_box(uu, -1.0, 0.05, px) + _box(uu, 0.95, 2.0, px), 0, 1)[..., None]
+    stripe = _box(np.mod(vv, 2.0), 0.0, 1.0, ROAD_PERIOD * px)[..., None]
+    red = np.array([0.78, 0.08, 0.07]) * (0.9 + 0.1 * paint)[..., None]
+    curb_rgb = red * stripe + white * (1 - stripe)
+    kerb_edge = 1.0 - 0.35 * (_box(uu, 0.045, 0.05, px) + _box(uu, 0.95, 0.955, px))[..., None]
+    rgb = rgb * (1 - curb) + curb_rgb * curb * kerb_edge
+    return _rgba(rgb)
+
+
+def concrete_image(size: int = SIZE, seed: int = 2) -> np.ndarray:
+    """Concrete barrier panels: u across a face, WALL_PERIOD metres along v."""
+    rng = np.random.default_rng(seed)
+    u = (np.arange(size) + 0.5) / size
+    v = (np.arange(size) + 0.5) / size
+    uu, vv = np.meshgrid(u, v)
+    grain = fractal_noise(rng, size, 4, 6)
+    pits = rng.random((size, size))
+    shade = 0.66 + 0.12 * (grain - 0.5) - 0.08 * (pits > 0.97)
+    seam = _box(np.minimum(vv, 1 - vv), -1.0, 0.006, 1.0 / size)
+    shade = shade * (1 - 0.45 * seam)
+    edge = np.minimum(uu, 1 - uu)
+    shade = shade * (0.8 + 0.2 * np.clip(edge / 0.12, 0, 1))  # darker towards face edges
+    rgb = shade[..., None] * np.array([1.0, 0.99, 0.96])
+    return _rgba(rgb)
+
+
+def checker_image(size: int = SIZE, cols: int = 16, rows: int = 4) -> np.ndarray:
+    """The start/finish band: `cols` squares across the road, `rows` along it."""
+    i = (np.arange(size) * cols // size)[None, :]
+    j = (np.arange(size) * rows // size)[:, None]
+    black = (i + j) % 2 == 0
+    rgb = np.where(black[..., None], 0.06, 0.93) * np.ones(3)
+    return _rgba(rgb)
+
+
+def grass_image(size: int = 256, seed: int = 3) -> np.ndarray:
+    """Mown grass: two tones in a 2 x 2 checker of stripes per tile, with noise."""
+    rng = np.random.default_rng(seed)
+    i = (np.arange(size) * 2 // size)[None, :]
+    j = (np.arange(size) * 2 // size)[:, None]
+    mow = ((i + j) % 2).astype(float)
+    noise = fractal_noise(rng, size, 4, 6)
+    blades = rng.random((size, size))
+    g = 0.82 + 0.08 * mow + 0.25 * (noise - 0.5) + 0.06 * (blades - 0.5)
+    rgb = g[..., None] * np.array([0.30, 0.50, 0.20])
+    return _rgba(rgb)
+
+
+def _filtering(target, anisotropy: float, trilinear: bool) -> None:
+    min_filter = GL.GL_LINEAR_MIPMAP_LINEAR if trilinear else GL.GL_LINEAR_MIPMAP_NEAREST
+    GL.glTexParameteri(target, GL.GL_TEXTURE_MIN_FILTER, min_filter)
+    GL.glTexParameteri(target, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
+    GL.glTexParameteri(target, GL.GL_TEXTURE_WRAP_S, GL.GL_REPEAT)
+    GL.glTexParameteri(target, GL.GL_TEXTURE_WRAP_T, GL.GL_REPEAT)
+    if anisotropy > 1.0:
+        GL.glTexParameterf(target, _ANISOTROPY, anisotropy)
+    GL.glGenerateMipmap(target)
+
+
+def max_anisotropy() -> float:
+    """The driver's limit, or 1 without the extension."""
+    count = GL.glGetIntegerv(GL.GL_NUM_EXTENSIONS)
+    names = {GL.glGetStringi(GL.GL_EXTENSIONS, i) for i in range(int(count))}
+    if names & {b"GL_EXT_texture_filter_anisotropic", b"GL_ARB_texture_filter_anisotropic"}:
+        return float(GL.glGetFloatv(_MAX_ANISOTROPY))
+    return 1.0
+
+
+def texture_array(layers: list[np.ndarray], anisotropy: float = 1.0, trilinear=True) -> int:
+    h, w = layers[0].shape[:2]
+    tex = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D_ARRAY, tex)
+    data = np.ascontiguousarray(np.stack(layers))
+    GL.glTexImage3D(GL.GL_TEXTURE_2D_ARRAY, 0, GL.GL_RGBA8, w, h, len(layers), 0, GL.GL_RGBA,
+                    GL.GL_UNSIGNED_BYTE, data)  # fmt: skip
+    _filtering(GL.GL_TEXTURE_2D_ARRAY, anisotropy, trilinear)
+    return tex
+
+
+def texture_2d(image: np.ndarray, anisotropy: float = 1.0, mipmaps: bool = True,
+               wrap: bool = True, trilinear: bool = True) -> int:  # fmt: skip
+    h, w = image.shape[:2]
+    tex = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, tex)
+    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 1)
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA8, w, h, 0, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE,
+                    np.ascontiguousarray(image))  # fmt: skip
+    if mipmaps:
+        _filtering(GL.GL_TEXTURE_2D, anisotropy, trilinear)
+    else:
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR)
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR)
+    mode = GL.GL_REPEAT if wrap else GL.GL_CLAMP_TO_EDGE
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_S, mode)
+    GL.glTexParameteri(GL.GL_TEXTURE_2D, GL.GL_TEXTURE_WRAP_T, mode)
+    return tex
+
+
+class Textures:
+    """The track's texture array (road, concrete, checker) and the grass, on the GPU.
+
+    On a GPU: trilinear and anisotropic filtering. On a software renderer anisotropic
+    filtering alone costs more than the frame budget and trilinear about half again as much
+    as one mip level, so there textures use the nearest mip level, bilinearly filtered.
+    """
+
+    def __init__(self, software: bool):
+        aniso = 1.0 if software else min(8.0, max_anisotropy())
+        tri = not software
+        layers = [road_image(), concrete_image(), checker_image()]
+        self.track = texture_array(layers, aniso, tri)
+        self.grass = texture_2d(grass_image(), aniso, trilinear=tri)
+        self.white = texture_2d(np.full((1, 1, 4), 255, np.uint8), mipmaps=False)
+
+    def delete(self) -> None:
+        GL.glDeleteTextures(3, [self.track, self.grass, self.white])

@@ -1,0 +1,179 @@
+"""The track on the GPU: one vertex array per segment, drawn chunk by chunk.
+
+An edit re-uploads only the segments it changed. Each frame the chunks' bounding spheres are
+tested against the view frustum and the haze distance in one numpy expression; visible chunks
+that follow each other in a segment's index buffer become one draw call, and the calls go
+front to back so the depth test rejects hidden pixels before they are shaded.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import mat
+from .buffers import GpuMesh
+from .gl import GL
+from .shaders import Program
+from .supports import pillar_mesh, pillar_sites
+from .textures import CHECKER_LENGTH
+
+ROAD = 0  # game.track.sweep.ROAD (kept as a number: the renderer reads meshes, not the sweep)
+GROUND_SINK = 0.25  # the ground lies this far below the lowest road surface
+
+VERTEX = np.dtype([("pos", np.float32, 3), ("normal", np.float32, 3), ("uv", np.float32, 2),
+                   ("material", np.float32)])  # fmt: skip
+# Albedo multipliers for ROAD, WALL, UNDERSIDE, CAP.
+TINTS = np.array([(1.0, 1.0, 1.0), (0.97, 0.96, 0.94), (0.72, 0.72, 0.74), (0.85, 0.85, 0.85)])
+
+
+def track_vertices(positions, normals, uv, material) -> np.ndarray:
+    v = np.empty(len(positions), dtype=VERTEX)
+    v["pos"], v["normal"], v["uv"], v["material"] = positions, normals, uv, material
+    return v
+
+
+def segment_vertices(mesh) -> np.ndarray:
+    return track_vertices(mesh.positions, mesh.normals, mesh.uv, mesh.material)
+
+
+@dataclass
+class _Segment:
+    gpu: GpuMesh
+    s_start: float
+    tail_start: int  # triangles after the last chunk (end caps): drawn with the segment
+    tail_count: int
+    min_y: float  # lowest road surface vertex
+    uploads: int = 1
+
+
+class TrackRenderer:
+    def __init__(self, textures):
+        self.textures = textures
+        self.program = Program("track")
+        self.segments: list[_Segment] = []
+        self.pillars = GpuMesh(np.zeros(0, dtype=VERTEX), np.zeros((0, 3), np.uint32))
+        self.ground_y = 0.0
+        self.centerline = None
+        self.length = 0.0
+        self.stats = {"chunks": 0, "visible": 0, "draws": 0, "triangles": 0}
+        self._chunks_of(None)
+
+    # --- uploads ------------------------------------------------------------------------------
+    def update(self, geom, changed: Iterable[int] | None = None) -> None:
+        """Upload the changed segments (None: all); others keep their buffers. The pillars,
+        which depend on the whole track, are rebuilt."""
+        n = len(geom.segments)
+        todo = set(range(n)) if changed is None else {k for k in changed if 0 <= k < n}
+        for seg in self.segments[n:]:
+            seg.gpu.delete()
+        del self.segments[n:]
+        for k, g in enumerate(geom.segments):
+            if k >= len(self.segments):
+                self.segments.append(self._new_segment(g))
+            elif k in todo:
+                self._upload(self.segments[k], g)
+            self.segments[k].s_start = float(g.s_start)
+        self.length = float(geom.length)
+        self._chunks_of(geom)
+        self.ground_y = self.min_y - GROUND_SINK
+        self.centerline = geom.centerline()
+        sites = pillar_sites(self.centerline, self.ground_y)
+        *attribs, tris = pillar_mesh(sites, self.ground_y)
+        self.pillars.upload(track_vertices(*attribs), tris)
+
+    def _new_segment(self, g) -> _Segment:
+        gpu = GpuMesh(segment_vertices(g.mesh), g.mesh.indices)
+        seg = _Segment(gpu, float(g.s_start), 0, 0, 0.0)
+        self._tail(seg, g)
+        return seg
+
+    def _upload(self, seg: _Segment, g) -> None:
+        seg.gpu.upload(segment_vertices(g.mesh), g.mesh.indices)
+        seg.uploads += 1
+        self._tail(seg, g)
+
+    @staticmethod
+    def _tail(seg: _Segment, g) -> None:
+        last = g.chunks[-1]
+        seg.tail_start = last.tri_start + last.tri_count
+        seg.tail_count = len(g.mesh.indices) - seg.tail_start
+        road = g.mesh.positions[g.mesh.material == ROAD]
+        seg.min_y = float((road if len(road) else g.mesh.positions)[:, 1].min())
+
+    def _chunks_of(self, geom) -> None:
+        chunks = geom.chunks() if geom is not None else []
+        self._center = np.array([c.center for c in chunks], dtype=np.float64).reshape(-1, 3)
+        self._radius = np.array([c.radius for c in chunks], dtype=np.float64)
+        self._seg = np.array([c.segment for c in chunks], dtype=np.int64)
+        self._tri0 = np.array([c.tri_start for c in chunks], dtype=np.int64)
+        self._tri1 = self._tri0 + np.array([c.tri_count for c in chunks], dtype=np.int64)
+        self.stats["chunks"] = len(chunks)
+
+    @property
+    def min_y(self) -> float:
+        return min((s.min_y for s in self.segments), default=0.0)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        if not len(self._center):
+            return np.zeros(3), np.zeros(3)
+        r = self._radius[:, None]
+        return (self._center - r).min(axis=0), (self._center + r).max(axis=0)
+
+    # --- drawing ------------------------------------------------------------------------------
+    def visible_runs(self, planes, eye, far: float) -> list[tuple[float, int, int, int]]:
+        """(distance, segment, first triangle, end triangle) of each run of visible chunks."""
+        if not len(self._center):
+            return []
+        dist = np.linalg.norm(self._center - np.asarray(eye), axis=1) - self._radius
+        vis = mat.spheres_in_frustum(planes, self._center, self._radius) & (dist < far)
+        idx = np.flatnonzero(vis)
+        self.stats["visible"] = len(idx)
+        if not len(idx):
+            return []
+        # A run breaks where the segment changes or the next chunk does not follow on.
+        seg, t0, t1 = self._seg[idx], self._tri0[idx], self._tri1[idx]
+        brk = np.flatnonzero((seg[1:] != seg[:-1]) | (t0[1:] != t1[:-1])) + 1
+        starts = np.concatenate(([0], brk))
+        ends = np.concatenate((brk, [len(idx)])) - 1
+        near = np.minimum.reduceat(dist[idx], starts)
+        runs = list(zip(near.tolist(), seg[starts].tolist(), t0[starts].tolist(),
+                        t1[ends].tolist(), strict=True))  # fmt: skip
+        runs.sort()
+        return runs
+
+    def draw(self, planes, eye, far: float) -> None:
+        runs = self.visible_runs(planes, eye, far)
+        p = self.program.use()
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        GL.glBindTexture(GL.GL_TEXTURE_2D_ARRAY, self.textures.track)
+        p.set_int("u_tex", 0)
+        p.set_vec3_array("u_tint", TINTS)
+        p.set_float("u_length", self.length)
+        p.set_float("u_checker_half", CHECKER_LENGTH * 0.5)
+        tails = set()
+        triangles = 0
+        for _, k, t0, t1 in runs:
+            seg = self.segments[k]
+            seg.gpu.bind()
+            p.set_float("u_s_start", seg.s_start)
+            seg.gpu.draw(first=t0 * 3, count=(t1 - t0) * 3)
+            triangles += t1 - t0
+            if seg.tail_count and k not in tails:
+                tails.add(k)
+                seg.gpu.draw(first=seg.tail_start * 3, count=seg.tail_count * 3)
+        if self.pillars.index_count:
+            self.pillars.bind()
+            p.set_float("u_s_start", 0.0)
+            self.pillars.draw()
+        self.stats["draws"] = len(runs) + len(tails) + 1
+        self.stats["triangles"] = triangles + self.pillars.index_count // 3
+
+    def delete(self) -> None:
+        for seg in self.segments:
+            seg.gpu.delete()
+        self.segments = []
+        self.pillars.delete()
+        self.program.delete()

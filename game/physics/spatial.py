@@ -1,0 +1,169 @@
+"""Which chunks can a sphere or a moving sphere touch: the broad phase over chunk spheres.
+
+Up to GRID_FROM chunks (a track of about 10 km) the query is numpy over all chunk spheres: a
+handful of array operations, cheaper than any Python-level structure. Longer tracks get a
+uniform grid hash of the chunk spheres, so the cost stays flat. Measured on this machine for a
+sphere query: brute force 7 µs at 200 chunks, 15 µs at 1,000, 55 µs at 5,000, 240 µs at
+20,000; the grid 13 µs at any size.
+The triangles of all chunks are packed once (collision.pack) in chunk order, so the candidates'
+triangles are a slice of one array — a view when the candidates are neighbours, as they are.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from game.track.build import TrackGeometry
+from game.track.sweep import TRIS_PER_INTERVAL
+
+from . import collision
+
+# Profile edges a car on the road can touch: the road and the inner faces of both walls
+# (sweep._EDGES: 0 road, 1 right wall inner face, 7 left wall inner face).
+DRIVE_EDGES = (0, 1, 7)
+GRID_FROM = 800  # chunks: from here on a grid beats testing every chunk sphere
+
+
+class ChunkIndex:
+    def __init__(self, geom: TrackGeometry):
+        self._packed: dict[int, tuple[object, collision.Triangles]] = {}
+        self.rebuild(geom)
+
+    def rebuild(self, geom: TrackGeometry) -> None:
+        """Re-reads the chunks: call after the editor re-meshed segments. Chunks the rebuild
+        kept (the same objects: the generator makes new ones for a re-meshed segment) keep
+        their packed triangles, so an edit costs about its own segments (measured: 6 ms for
+        the default circuit, against 20 ms for packing all of it)."""
+        chunks = geom.chunks()
+        self.count = len(chunks)
+        self.centers = np.array([c.center for c in chunks], dtype=float).reshape(-1, 3)
+        self.radii = np.array([c.radius for c in chunks], dtype=float)
+        self.segment = np.array([c.segment for c in chunks], dtype=np.int64)
+        self.grid = _Grid(self.centers, self.radii) if len(chunks) >= GRID_FROM else None
+        if not chunks:
+            empty = collision.pack(*(np.zeros((0, 3)),) * 3)
+            self.all = self.drive = _Packed(empty, np.zeros(1, dtype=np.int64))
+            self._packed = {}
+            return
+        self._packed = {id(c): (c, self._pack(c)) for c in chunks}
+        tris = collision.Triangles.concatenate([self._packed[id(c)][1] for c in chunks])
+        counts = np.array([len(c.a) for c in chunks], dtype=np.int64)
+        # Centre-line index of each segment's first sample (joints appear once, as the start
+        # of the segment that begins there), and so of each triangle's interval.
+        sizes = [len(g.samples.t) - 1 for g in geom.segments]
+        seg_offset = np.concatenate(([0], np.cumsum(sizes)))
+        local = np.concatenate([np.arange(n) for n in counts.tolist()])
+        ring = np.repeat([c.first_ring for c in chunks], counts) + local // TRIS_PER_INTERVAL
+        tris.aux[collision.SAMPLE] = seg_offset[np.repeat(self.segment, counts)] + ring
+        tris.aux[collision.CHUNK] = np.repeat(np.arange(len(chunks)), counts)
+        self.all = _Packed(tris, np.concatenate(([0], np.cumsum(counts))))
+        keep = np.flatnonzero(np.isin((local % TRIS_PER_INTERVAL) // 2, DRIVE_EDGES))
+        self.drive = _Packed(tris.take(keep), np.searchsorted(keep, self.all.starts))
+
+    def _pack(self, chunk) -> collision.Triangles:
+        cached = self._packed.get(id(chunk))
+        if cached is not None and cached[0] is chunk:
+            return cached[1]
+        local = np.arange(len(chunk.a))
+        return collision.pack(chunk.a, chunk.b, chunk.c, kind=chunk.kind, tri_type=local % 2)
+
+    # --- queries ------------------------------------------------------------------------------
+    def query_sphere(self, center: np.ndarray, radius: float) -> np.ndarray:
+        """Indices (ascending) of the chunks whose bounding sphere meets the sphere."""
+        ids = None if self.grid is None else self.grid.near(center, center, radius)
+        centers, radii = (self.centers, self.radii) if ids is None else (
+            self.centers[ids], self.radii[ids])  # fmt: skip
+        d = centers - center
+        reach = radii + radius
+        hits = np.flatnonzero(np.einsum("ij,ij->i", d, d) <= reach * reach)
+        return hits if ids is None else ids[hits]
+
+    def query_capsule(self, p0: np.ndarray, p1: np.ndarray, radius: float) -> np.ndarray:
+        """Chunks whose bounding sphere meets the sphere of `radius` swept from p0 to p1."""
+        seg = p1 - p0
+        len2 = float(seg @ seg)
+        if len2 < 1e-12:
+            return self.query_sphere(p0, radius)
+        ids = None if self.grid is None else self.grid.near(p0, p1, radius)
+        centers, radii = (self.centers, self.radii) if ids is None else (
+            self.centers[ids], self.radii[ids])  # fmt: skip
+        rel = centers - p0
+        t = np.minimum(np.maximum(rel @ seg / len2, 0.0), 1.0)
+        d = rel - t[:, None] * seg
+        reach = radii + radius
+        hits = np.flatnonzero(np.einsum("ij,ij->i", d, d) <= reach * reach)
+        return hits if ids is None else ids[hits]
+
+    def triangles(self, chunk_ids: np.ndarray, drive: bool = False) -> collision.Triangles:
+        """Triangles of the given chunks (ascending ids), in chunk order; with drive=True only
+        the road and the walls' inner faces, all a car on the road can touch."""
+        packed = self.drive if drive else self.all
+        ids = chunk_ids.tolist()
+        starts, tris = packed.starts, packed.tris
+        if not ids:
+            return tris[0:0]
+        if ids[-1] - ids[0] == len(ids) - 1:  # neighbours: one view, no copy
+            return tris[starts[ids[0]] : starts[ids[-1] + 1]]
+        parts, run = [], ids[0]
+        for a, b in zip(ids, ids[1:] + [None], strict=True):
+            if b != a + 1:
+                parts.append(tris[starts[run] : starts[a + 1]])
+                run = b
+        return collision.Triangles.concatenate(parts)
+
+    def lowest_point(self) -> float:
+        """Lowest y of any vertex of the track."""
+        if not len(self.all.tris):
+            return 0.0
+        return float(self.all.tris.corners()[:, :, 1].min())
+
+    def highest_point(self) -> float:
+        """Highest y of any vertex of the track."""
+        if not len(self.all.tris):
+            return 0.0
+        return float(self.all.tris.corners()[:, :, 1].max())
+
+
+@dataclass
+class _Packed:
+    tris: collision.Triangles
+    starts: np.ndarray  # chunk k's triangles are tris[starts[k]:starts[k + 1]]
+
+
+class _Grid:
+    """Uniform grid hash of chunk spheres: cell → chunks whose sphere's box overlaps it."""
+
+    def __init__(self, centers: np.ndarray, radii: np.ndarray):
+        self.cell = max(8.0, 2.0 * float(np.median(radii)))
+        lo = np.floor((centers - radii[:, None]) / self.cell).astype(np.int64)
+        hi = np.floor((centers + radii[:, None]) / self.cell).astype(np.int64)
+        cells: dict[tuple[int, int, int], list[int]] = {}
+        for k in range(len(centers)):
+            for i in range(lo[k, 0], hi[k, 0] + 1):
+                for j in range(lo[k, 1], hi[k, 1] + 1):
+                    for m in range(lo[k, 2], hi[k, 2] + 1):
+                        cells.setdefault((i, j, m), []).append(k)
+        self.cells = {key: np.array(v, dtype=np.int64) for key, v in cells.items()}
+        self.empty = np.zeros(0, dtype=np.int64)
+
+    def near(self, p0: np.ndarray, p1: np.ndarray, radius: float) -> np.ndarray:
+        """Sorted chunks in the cells the box around p0, p1 (grown by radius) touches."""
+        c = self.cell
+        x0, x1 = p0.tolist(), p1.tolist()
+        a = [math.floor((min(u, v) - radius) / c) for u, v in zip(x0, x1, strict=True)]
+        b = [math.floor((max(u, v) + radius) / c) for u, v in zip(x0, x1, strict=True)]
+        cells = self.cells
+        found = [cells[key] for key in _cells(a, b) if key in cells]
+        if not found:
+            return self.empty
+        return found[0] if len(found) == 1 else np.unique(np.concatenate(found))
+
+
+def _cells(a: list[int], b: list[int]):
+    for i in range(a[0], b[0] + 1):
+        for j in range(a[1], b[1] + 1):
+            for m in range(a[2], b[2] + 1):
+                yield (i, j, m)

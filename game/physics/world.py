@@ -1,0 +1,41 @@
+"""What the car drives in: the chunk index, the centre line, world gravity and the kill height."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from game.track.build import TrackGeometry
+
+from .spatial import ChunkIndex
+from .trackline import TrackLine
+
+GRAVITY = 9.81
+KILL_DEPTH = 30.0  # below the lowest point of the track a falling car is put back
+
+
+class World:
+    def __init__(self, geom: TrackGeometry, gravity: float = GRAVITY):
+        self.geom = geom
+        self.gravity = np.array((0.0, -gravity, 0.0))
+        self.index = ChunkIndex(geom)
+        self._measure()
+
+    def rebuild(self) -> None:
+        """After the editor re-meshed segments of the same geometry object."""
+        self.index.rebuild(self.geom)
+        self._measure()
+
+    def _measure(self) -> None:
+        self.line = TrackLine(self.geom.centerline())
+        self.kill_height = self.index.lowest_point() - KILL_DEPTH
+        # Longest a car can be in the air and still be falling: from the highest point of the
+        # track to the kill height, at rest. A car airborne longer is stuck (on a wall top).
+        drop = float(self.index.highest_point()) - self.kill_height
+        self.air_timeout = 1.5 * math.sqrt(2.0 * drop / -float(self.gravity[1])) + 2.0
+
+    def pose(self, s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(position on the road, forward, up) on the centre line at arc length s."""
+        pos, t, u, _, _ = self.line.frame(s)
+        return pos, t, u

@@ -1,0 +1,306 @@
+"""Time trial rules (pure): countdown, checkpoint gates in order, laps or a sprint, splits and
+their differences to the previous and the best lap, and best times kept per track.
+
+Progress is the car's arc length on the centre line, found by projecting the car onto the line
+near its previous value (a window of arc length), so the road above or below a bridge and the
+other side of a loop are never confused with the road the car is on. A gate is passed when
+that progress moves forward across it, and only the next gate in order counts; a lap counts
+when its finish gate is reached with every checkpoint passed in order.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import platformdirs
+
+from game.physics.car import CarState, Event, place
+from game.physics.trackline import TrackLine, joint_s
+from game.physics.world import World
+from game.track.build import TrackGeometry
+from game.track.model import Track, TrackError
+from game.track.trackfile import dumps_track
+
+COUNTDOWN = 3.0  # seconds of 3-2-1 before the start
+MAX_STEP = 50.0  # m of progress in one update; more is a jump (a reset, a fall), not driving
+RECORDS_FORMAT = "gforce-records"
+RECORDS_VERSION = 1
+
+
+@dataclass
+class Gate:
+    index: int  # checkpoints 0..n-1 in driving order; the finish line is gate n
+    s: float  # arc length (the finish of a circuit: 0, its start line)
+    position: np.ndarray
+    tangent: np.ndarray
+    up: np.ndarray
+    right: np.ndarray
+    width: float
+    finish: bool = False
+
+
+@dataclass
+class Lap:
+    time: float
+    splits: list[float]  # lap time at each checkpoint
+
+
+@dataclass
+class RaceEvent:
+    kind: str  # countdown, go, checkpoint, lap, finish, reset
+    time: float  # lap time (checkpoint, lap, finish), the countdown number, or 0
+    lap: int = 0  # 1-based lap the event belongs to
+    gate: int = -1
+    diff_previous: float | None = None  # to the same point of the previous lap
+    diff_best: float | None = None  # to the same point of the best lap
+
+
+@dataclass
+class Records:
+    best_lap: Lap | None = None
+    best_splits: list[float | None] = field(default_factory=list)  # best time at each checkpoint
+
+
+# --- the race -------------------------------------------------------------------------------
+class Race:
+    def __init__(self, geom: TrackGeometry, laps: int | None = None,
+                 countdown: float = COUNTDOWN, store: RecordStore | None = None,
+                 line: TrackLine | None = None):  # fmt: skip
+        self.closed = geom.closed
+        self.line = line or TrackLine(geom.centerline())
+        self.gates = make_gates(geom, self.line)
+        self.checkpoints = len(self.gates) - 1
+        self.target_laps = laps if self.closed else 1  # None: laps until the player stops
+        self._far = max(15.0, 1.5 * float(self.line.width.max()))
+        self.store = store
+        self.records = store.load() if store else Records()
+        self.phase = "countdown" if countdown > 0 else "racing"
+        self.countdown_left = float(countdown)
+        self.clock = 0.0  # race time since the start signal
+        self.lap_start = 0.0
+        self.next_gate = 0
+        self.splits: list[float] = []
+        self.laps: list[Lap] = []
+        self.s = 0.0  # the car's progress
+
+    # --- what the game shows ------------------------------------------------------------------
+    @property
+    def running(self) -> bool:
+        """True while the car may move: not during the countdown, not after the finish."""
+        return self.phase == "racing"
+
+    @property
+    def countdown_number(self) -> int:
+        return max(0, math.ceil(self.countdown_left)) if self.phase == "countdown" else 0
+
+    @property
+    def lap_time(self) -> float:
+        return self.clock - self.lap_start
+
+    @property
+    def lap_number(self) -> int:
+        return len(self.laps) + (0 if self.phase == "finished" else 1)
+
+    @property
+    def best(self) -> Lap | None:
+        return self.records.best_lap
+
+    @property
+    def finished(self) -> bool:
+        return self.phase == "finished"
+
+    # --- updates ------------------------------------------------------------------------------
+    def update(self, car: CarState, events: list[Event], dt: float) -> list[RaceEvent]:
+        """After each physics step (or each frame of the countdown): what happened."""
+        out: list[RaceEvent] = []
+        if self.phase == "countdown":
+            shown = self.countdown_number
+            self.countdown_left -= dt
+            if self.countdown_left <= 0.0:
+                self.phase = "racing"
+                self.clock = -self.countdown_left  # the start signal fell inside this update
+                out.append(RaceEvent("go", 0.0, 1))
+            elif self.countdown_number < shown:
+                out.append(RaceEvent("countdown", float(self.countdown_number)))
+            return out
+        if self.phase == "finished":
+            return out
+        start = self.clock
+        self.clock += dt
+        if any(e.kind == "reset" for e in events):
+            self.s = car.checkpoint_s
+            out.append(RaceEvent("reset", self.lap_time, self.lap_number))
+            return out
+        s_new, dist = self.line.project(car.position, self.s, beyond_ends=True)
+        if dist > self._far and car.on_track:  # on another part of the track (fell off a bridge)
+            self.s = car.s
+            return out
+        frac = self._crossing(self.s, s_new, self.gates[self.next_gate])
+        self.s = s_new
+        if frac is not None:
+            out.append(self._pass(car, start + frac * dt))
+        return out
+
+    def reset_to_last_checkpoint(self, car: CarState, world: World) -> RaceEvent:
+        """The R key: back to the last gate passed, facing forward, standing."""
+        place(car, world, car.checkpoint_s)
+        self.s = car.checkpoint_s
+        return RaceEvent("reset", self.lap_time, self.lap_number)
+
+    # --- rules --------------------------------------------------------------------------------
+    def _crossing(self, s_old: float, s_new: float, gate: Gate) -> float | None:
+        """Fraction of this update at which the progress crossed the gate going forward."""
+        if self.closed:
+            length = self.line.length
+            ds = (s_new - s_old + 0.5 * length) % length - 0.5 * length
+            ahead = (gate.s - s_old) % length
+        else:
+            ds = s_new - s_old
+            ahead = gate.s - s_old
+        if ds <= 0.0 or ds > MAX_STEP or not 0.0 < ahead <= ds:
+            return None
+        return ahead / ds
+
+    def _pass(self, car: CarState, when: float) -> RaceEvent:
+        gate = self.gates[self.next_gate]
+        lap_time = when - self.lap_start
+        number = len(self.laps) + 1
+        car.last_checkpoint = gate.index
+        car.checkpoint_s = gate.s
+        previous = self.laps[-1] if self.laps else None
+        best = self.records.best_lap
+        if not gate.finish:
+            i = gate.index
+            self.splits.append(lap_time)
+            self.next_gate += 1
+            return RaceEvent("checkpoint", lap_time, number, i,
+                             _diff(lap_time, previous.splits, i) if previous else None,
+                             _diff(lap_time, best.splits, i) if best else None)  # fmt: skip
+        lap = Lap(lap_time, list(self.splits))
+        event = RaceEvent("lap" if self.closed else "finish", lap_time, number, gate.index,
+                          lap_time - previous.time if previous else None,
+                          lap_time - best.time if best else None)  # fmt: skip
+        self.laps.append(lap)
+        self._remember(lap)
+        self.splits = []
+        self.next_gate = 0
+        self.lap_start = when
+        if self.target_laps is not None and len(self.laps) >= self.target_laps:
+            self.phase = "finished"
+        return event
+
+    def _remember(self, lap: Lap) -> None:
+        rec = self.records
+        changed = False
+        if rec.best_lap is None or lap.time < rec.best_lap.time:
+            rec.best_lap = Lap(lap.time, list(lap.splits))
+            changed = True
+        best = list(rec.best_splits) + [None] * (len(lap.splits) - len(rec.best_splits))
+        for i, t in enumerate(lap.splits):
+            if best[i] is None or t < best[i]:
+                best[i] = t
+                changed = True
+        rec.best_splits = best
+        if changed and self.store:
+            self.store.save(rec)
+
+
+def _diff(t: float, splits: list[float], i: int) -> float | None:
+    return t - splits[i] if i < len(splits) else None
+
+
+def make_gates(geom: TrackGeometry, line: TrackLine) -> list[Gate]:
+    """Checkpoint gates at the track's checkpoint joints in driving order, then the finish.
+
+    A checkpoint on the start line (or, on an open track, on either end) is the start or the
+    finish itself, so it is not a gate of its own; a joint listed twice is one gate."""
+    found: set[float] = set()
+    for point in geom.track.checkpoints:
+        s = joint_s(geom, point)
+        if s is None or s <= 0.0 or s >= line.length:
+            continue
+        found.add(s)
+    spots = sorted(found) + [0.0 if geom.closed else line.length]
+    gates = []
+    for i, s in enumerate(spots):
+        pos, t, u, r, w = line.frame(s)
+        gates.append(Gate(i, s, pos, t, u, r, w, finish=i == len(spots) - 1))
+    return gates
+
+
+# --- best times on disk ---------------------------------------------------------------------
+def data_dir() -> Path:
+    """The user's data folder (GFORCE_DATA_DIR overrides it, for tests)."""
+    override = os.environ.get("GFORCE_DATA_DIR")
+    return Path(override) if override else Path(platformdirs.user_data_dir("gforce"))
+
+
+def track_key(track: Track) -> str:
+    """A file name for a track's records: its name, and a hash of its canonical content and
+    its name (so an edited track starts with fresh records)."""
+    try:
+        content = dumps_track(track)
+    except TrackError:  # extras that cannot be written: the geometry still names the track
+        content = repr((track.control_array().tolist(), track.segments, track.closed,
+                        track.checkpoints))  # fmt: skip
+    digest = hashlib.sha256(f"{track.name}\n{content}".encode()).hexdigest()[:16]
+    slug = re.sub(r"[^a-z0-9]+", "-", track.name.lower()).strip("-")[:40] or "track"
+    return f"{slug}-{digest}"
+
+
+class RecordStore:
+    """Best lap and best splits of one track, as JSON in <data dir>/records/."""
+
+    def __init__(self, track: Track, folder: Path | None = None):
+        self.track_name = track.name
+        self.path = (folder or data_dir() / "records") / f"{track_key(track)}.json"
+
+    def load(self) -> Records:
+        """The stored records; a missing or unreadable file is no records, never an error."""
+        try:
+            doc = json.loads(self.path.read_text(encoding="utf-8"))
+            if doc.get("format") != RECORDS_FORMAT or doc.get("version") != RECORDS_VERSION:
+                return Records()
+            best = doc.get("best_lap")
+            lap = None
+            if best is not None:
+                lap = Lap(_time(best["time"]), [_time(t) for t in best["splits"]])
+            splits = [None if t is None else _time(t) for t in doc.get("best_splits", [])]
+            return Records(lap, splits)
+        except (OSError, ValueError, TypeError, KeyError, AttributeError):
+            return Records()
+
+    def save(self, records: Records) -> None:
+        """Written atomically: a crash leaves the old file or the new one, never half."""
+        doc = {
+            "format": RECORDS_FORMAT,
+            "version": RECORDS_VERSION,
+            "track": self.track_name,
+            "best_lap": None if records.best_lap is None else
+            {"time": records.best_lap.time, "splits": records.best_lap.splits},
+            "best_splits": records.best_splits,
+        }  # fmt: skip
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".records-", dir=self.path.parent)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                json.dump(doc, f, indent=1)
+            os.replace(tmp, self.path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+
+
+def _time(value: object) -> float:
+    t = float(value)  # type: ignore[arg-type]
+    if not math.isfinite(t) or t < 0.0:
+        raise ValueError("not a time")
+    return t

@@ -1,0 +1,7 @@
+#version 330 core
+in vec3 v_color;
+out vec4 frag;
+
+void main() {
+    frag = vec4(v_color, 1.0);
+}

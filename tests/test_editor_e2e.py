@@ -1,0 +1,929 @@
+"""The editor end to end: the real game window (headless), driven by injected pygame events.
+
+Every test talks to the program the way a user does: it finds where a point is drawn with the
+frame's camera, clicks there, drags, holds and taps keys, types into dialogs, and then checks
+the track, the undo history, the window title, the HUD and the files on disk. One window is
+shared by the whole module (opening one takes about half a second); each test opens its track
+through the real open flow and forgets the history before it starts.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ["SDL_VIDEODRIVER"] = "offscreen"
+os.environ["PYOPENGL_PLATFORM"] = "egl"
+os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+
+import shutil  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pygame  # noqa: E402
+import pytest  # noqa: E402
+
+from components.car import Car  # noqa: E402
+from editor.continuity import bend_deg  # noqa: E402
+from editor.picking import PICK_RADIUS_PX  # noqa: E402
+from game import resources  # noqa: E402
+from game.app import Game  # noqa: E402
+from game.context import EDITOR, RACE  # noqa: E402
+from game.session import AUTOSAVE_SECONDS, Session, read_recovery, recovery_path  # noqa: E402
+from game.track.model import Track  # noqa: E402
+from game.track.trackfile import dumps_track, load_track  # noqa: E402
+from game.track.validate import validate  # noqa: E402
+
+SIZE = (960, 540)
+DT = 1.0 / 60.0
+SHIPPED = resources.shipped_tracks_dir()
+CTRL, SHIFT = pygame.KMOD_LCTRL, pygame.KMOD_LSHIFT
+MOD_KEYS = ((CTRL, pygame.K_LCTRL), (SHIFT, pygame.K_LSHIFT))
+NAMED = {"[": pygame.K_LEFTBRACKET, "]": pygame.K_RIGHTBRACKET}
+
+
+# --- driving the window ---------------------------------------------------------------------
+def post(kind: int, **attrs) -> None:
+    pygame.event.post(pygame.event.Event(kind, **attrs))
+
+
+def keycode(key) -> int:
+    if isinstance(key, int):
+        return key
+    return NAMED.get(key) or pygame.key.key_code(key)
+
+
+class App:
+    """The one game window of the module and the user's hands on it."""
+
+    def __init__(self, data_dir: Path):
+        self.data_dir = data_dir
+        self.game: Game | None = None
+        self.mods = 0
+
+    # --- the program ------------------------------------------------------------------------
+    def launch(self, session: Session, mode: str = "edit") -> Game:
+        """Start the program (again): a new window and world, like a new launch."""
+        if self.game is not None:
+            self.game.close()
+        self.game = Game(session, mode, SIZE, offscreen=True)
+        self.frames(2)
+        return self.game
+
+    @property
+    def ctx(self):
+        return self.game.ctx
+
+    @property
+    def session(self) -> Session:
+        return self.game.ctx.session
+
+    @property
+    def track(self) -> Track:
+        return self.game.ctx.session.track
+
+    @property
+    def tool(self):
+        return self.game.ctx.tool
+
+    @property
+    def modes(self):
+        return self.game.systems["modes"]
+
+    def frames(self, n: int = 1, dt: float = DT) -> None:
+        for _ in range(n):
+            self.game.frame(dt=dt)
+
+    def open(self, path: Path) -> None:
+        """The real open flow, then a fresh history: the state a test starts from."""
+        ctx = self.ctx
+        pygame.event.clear()
+        ctx.dialog, ctx.paused, ctx.show_help = None, False, False
+        ctx.held.clear()
+        ctx.ctrl = ctx.shift = False
+        self.mods = 0
+        if ctx.mode != EDITOR:
+            self.modes.to_editor()
+        self.tool.drag = None
+        self.modes.open_path(Path(path))
+        assert self.session.path == Path(path), self.session.status.current()
+        self.session.stack.clear()
+        self.session.status.show("", 0.0)
+        self.modes.frame_track()
+        self.frames(2)
+        assert not self.session.dirty
+
+    # --- keys -------------------------------------------------------------------------------
+    def down(self, key, mod: int = 0, text: str = "") -> None:
+        for bit, code in MOD_KEYS:
+            if mod & bit and not self.mods & bit:
+                self.mods |= bit
+                post(pygame.KEYDOWN, key=code, mod=self.mods, unicode="", scancode=0)
+        post(pygame.KEYDOWN, key=keycode(key), mod=self.mods, unicode=text, scancode=0)
+
+    def up(self, key) -> None:
+        post(pygame.KEYUP, key=keycode(key), mod=self.mods, unicode="", scancode=0)
+
+    def release_mods(self) -> None:
+        for bit, code in MOD_KEYS:
+            if self.mods & bit:
+                self.mods &= ~bit
+                post(pygame.KEYUP, key=code, mod=self.mods, unicode="", scancode=0)
+
+    def tap(self, key, mod: int = 0, text: str = "") -> None:
+        """Press and release a key (with its modifiers), a frame each."""
+        self.down(key, mod, text)
+        self.frames(1)
+        self.up(key)
+        self.release_mods()
+        self.frames(1)
+
+    def hold(self, key, frames: int, mod: int = 0) -> None:
+        """Hold a key down for exactly `frames` frames."""
+        self.down(key, mod)
+        self.frames(frames)
+        self.up(key)
+        self.release_mods()
+        self.frames(1)
+
+    def type(self, text: str) -> None:
+        for ch in text:
+            shifted = ch.isupper() or ch in "!_?"
+            if shifted:
+                self.down(pygame.K_LSHIFT, SHIFT)
+            code = pygame.K_SPACE if ch == " " else keycode(ch.lower())
+            self.down(code, self.mods, text=ch)
+            self.up(code)
+            if shifted:
+                self.release_mods()
+            self.frames(1)
+
+    # --- mouse ------------------------------------------------------------------------------
+    def screen(self, i: int) -> np.ndarray:
+        """Where point i is drawn this frame (pixels, y down)."""
+        px, in_front = self.ctx.camera.project(np.array([self.track.points[i].pos]))
+        assert in_front[0], f"point {i} is behind the camera"
+        return px[0]
+
+    def pickable(self, kinds=("handle", "joint", "end", "inner"), margin: float = 60.0):
+        """Points drawn well inside the window with no other marker within the pick radius."""
+        from systems.regen import point_kinds
+
+        pts = np.array([p.pos for p in self.track.points])
+        px, in_front = self.ctx.camera.project(pts)
+        kind = point_kinds(self.track)
+        w, h = SIZE
+        out = []
+        for i, (x, y) in enumerate(px):
+            inside = margin < x < w - margin and margin < y < h - margin
+            if not (in_front[i] and inside and kind[i] in kinds):
+                continue
+            d = np.hypot(px[:, 0] - x, px[:, 1] - y)
+            d[i] = np.inf
+            if d[in_front].min() > 2.2 * PICK_RADIUS_PX:
+                out.append(i)
+        return out
+
+    def move_mouse(self, pos, buttons=(0, 0, 0)) -> None:
+        pos = (int(round(pos[0])), int(round(pos[1])))
+        last = self.ctx.mouse
+        rel = (pos[0] - int(last[0]), pos[1] - int(last[1]))
+        post(pygame.MOUSEMOTION, pos=pos, rel=rel, buttons=buttons, touch=False)
+
+    def press_mouse(self, pos, button: int = 1) -> None:
+        pos = (int(round(pos[0])), int(round(pos[1])))
+        post(pygame.MOUSEBUTTONDOWN, pos=pos, button=button, touch=False)
+
+    def release_mouse(self, pos, button: int = 1) -> None:
+        pos = (int(round(pos[0])), int(round(pos[1])))
+        post(pygame.MOUSEBUTTONUP, pos=pos, button=button, touch=False)
+
+    def click(self, pos, button: int = 1) -> None:
+        self.move_mouse(pos)
+        self.frames(1)
+        self.press_mouse(pos, button)
+        self.frames(1)
+        self.release_mouse(pos, button)
+        self.frames(1)
+
+    def drag(self, start, end, steps: int = 12, button: int = 1) -> None:
+        """Press at start, move in `steps` motion events (one a frame), release at end."""
+        start, end = np.asarray(start, float), np.asarray(end, float)
+        buttons = tuple(int(b == button) for b in (1, 2, 3))
+        self.move_mouse(start)
+        self.frames(1)
+        self.press_mouse(start, button)
+        self.frames(1)
+        for t in np.linspace(0.0, 1.0, steps + 1)[1:]:
+            self.move_mouse(start + (end - start) * t, buttons)
+            self.frames(1)
+        self.release_mouse(end, button)
+        self.frames(1)
+
+    def select(self, i: int) -> None:
+        self.click(self.screen(i))
+        assert self.tool.selected == i
+
+    def status(self) -> str:
+        return self.game.systems["hud"].hud.status or ""
+
+    def title(self) -> str:
+        return pygame.display.get_caption()[0]
+
+
+# --- fixtures -------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def app(tmp_path_factory):
+    data = tmp_path_factory.mktemp("gforce-data")
+    old = os.environ.get("GFORCE_DATA_DIR")
+    os.environ["GFORCE_DATA_DIR"] = str(data)
+    shipped_before = {p.name: p.read_bytes() for p in SHIPPED.glob("*")}
+    driver = App(data)
+    driver.launch(Session.open(SHIPPED / "default.trk"))
+    yield driver
+    driver.game.close()
+    if old is None:
+        os.environ.pop("GFORCE_DATA_DIR", None)
+    else:
+        os.environ["GFORCE_DATA_DIR"] = old
+    # Nothing a test did may have written into the shipped tracks.
+    assert {p.name: p.read_bytes() for p in SHIPPED.glob("*")} == shipped_before
+
+
+def user_copy(app: App, shipped: str, name: str) -> Path:
+    """A shipped track copied into the user's folder, as if saved there earlier."""
+    folder = app.data_dir / "tracks"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.trk"
+    shutil.copyfile(SHIPPED / f"{shipped}.trk", path)
+    for extra in (path.with_name(path.name + ".bak"),):
+        extra.unlink(missing_ok=True)
+    return path
+
+
+@pytest.fixture
+def default(app):
+    app.open(SHIPPED / "default.trk")
+    return app
+
+
+@pytest.fixture
+def sprint(app):
+    app.open(user_copy(app, "sprint", "sprint-copy"))
+    return app
+
+
+# --- helpers on tracks ----------------------------------------------------------------------
+def pos(track: Track, i: int) -> np.ndarray:
+    return np.array(track.points[i].pos)
+
+
+def joint_of(track: Track, handle: int) -> tuple[int, int] | None:
+    """(joint, opposite handle) for a curve handle next to a joint between two segments."""
+    segs = track.segments
+    for k, seg in enumerate(segs):
+        nxt = segs[(k + 1) % len(segs)] if (track.closed or k + 1 < len(segs)) else None
+        if nxt is None or len(seg) < 3 or len(nxt) < 3:
+            continue
+        if seg[-2] == handle:
+            return seg[-1], nxt[1]
+        if nxt[1] == handle:
+            return seg[-1], seg[-2]
+    return None
+
+
+def assert_collinear(track: Track, joint: int, a: int, b: int) -> None:
+    pa, pj, pb = pos(track, a), pos(track, joint), pos(track, b)
+    assert bend_deg(pj - pa, pb - pj) < 1e-6
+
+
+def ground_hit(camera, pixel, height: float) -> np.ndarray:
+    origin, direction = camera.screen_ray(*pixel)
+    t = (height - origin[1]) / direction[1]
+    return origin + t * direction
+
+
+def steps_of(app: App) -> int:
+    return app.session.stack.index
+
+
+# --- selecting and moving points ------------------------------------------------------------
+def test_the_editor_opens_showing_the_track_start_with_markers_and_mesh(default):
+    cam = default.ctx.camera
+    start = pos(default.track, 0)
+    px, in_front = cam.project(start[None])
+    assert in_front[0] and 0 < px[0][0] < SIZE[0] and 0 < px[0][1] < SIZE[1]
+    # the road is wide enough on screen to see it between the markers
+    right = start + np.array([0.0, 0.0, default.track.points[0].width])
+    px2, _ = cam.project(right[None])
+    assert np.hypot(*(px2[0] - px[0])) > 12.0
+    assert len(default.pickable()) >= 8
+    assert "click a point" in default.status()
+
+
+def test_clicking_a_point_selects_it_and_the_status_line_tells_about_it(default):
+    i = default.pickable(kinds=("handle",))[0]
+    default.click(default.screen(i))
+    assert default.tool.selected == i
+    p = default.track.points[i]
+    status = default.status()
+    assert f"point {i}" in status and "handle" in status
+    assert f"x {p.pos[0]:.1f}" in status and f"roll {p.roll:.1f}" in status
+    assert f"width {p.width:.1f}" in status
+    # a click on empty sky clears nothing and selects nothing new
+    default.click((SIZE[0] // 2, 5))
+    assert default.tool.selected == i
+    assert steps_of(default) == 0
+
+
+def test_dragging_a_handle_moves_it_on_the_ground_and_keeps_the_joint_smooth(default):
+    track = default.track
+    i = next(h for h in default.pickable(kinds=("handle",)) if joint_of(track, h))
+    joint, other = joint_of(track, i)
+    before = track.copy()
+    start = default.screen(i)
+    end = start + np.array([70.0, -40.0])
+    default.drag(start, end)
+    p = pos(track, i)
+    assert p[1] == before.points[i].pos[1]  # height kept exactly
+    assert np.hypot(*(p - pos(before, i))[[0, 2]]) > 5.0
+    assert np.allclose(default.screen(i), end, atol=1.5)  # the point stayed under the cursor
+    assert track.points[joint].pos == before.points[joint].pos
+    assert_collinear(track, joint, i, other)
+    validate(track)
+    assert steps_of(default) == 1  # the whole drag is one step
+    assert default.session.dirty
+    default.tap("z", CTRL)
+    assert track == before
+    default.tap("y", CTRL)
+    assert pos(track, i)[1] == before.points[i].pos[1] and track != before
+    default.tap("z", CTRL)
+    default.tap("z", CTRL | SHIFT)
+    assert np.allclose(default.screen(i), end, atol=1.5)
+
+
+def test_shift_drag_moves_a_point_along_y_only(default):
+    track = default.track
+    i = default.pickable(kinds=("handle",))[0]
+    before = track.copy()
+    start = default.screen(i)
+    default.down(pygame.K_LSHIFT, SHIFT)
+    default.frames(1)
+    default.drag(start, start + np.array([0.0, -60.0]))
+    default.release_mods()
+    default.frames(1)
+    p, q = pos(track, i), pos(before, i)
+    assert (p[0], p[2]) == (q[0], q[2])
+    assert p[1] > q[1] + 3.0
+    validate(track)
+    assert steps_of(default) == 1
+
+
+def test_dragging_empty_space_pans_and_right_drag_orbits_without_editing(default):
+    orbit = default.ctx.orbit
+    target, yaw = orbit.target.copy(), orbit.yaw
+    default.drag((480, 500), (380, 450))
+    assert not np.allclose(orbit.target, target)
+    default.drag((480, 500), (560, 500), button=3)
+    assert orbit.yaw != yaw
+    distance = orbit.distance
+    post(pygame.MOUSEWHEEL, x=0, y=2, precise_x=0.0, precise_y=2.0, flipped=False, touch=False)
+    default.frames(1)
+    assert orbit.distance < distance
+    assert steps_of(default) == 0 and not default.session.dirty
+
+
+# --- keys on the selection ------------------------------------------------------------------
+def test_holding_d_rolls_at_the_roll_rate_in_one_undo_step(default):
+    from editor.tool import FAST, ROLL_RATE
+
+    i = default.pickable(kinds=("joint",))[0]
+    default.select(i)
+    before = default.track.copy()
+    default.hold("d", 30)
+    assert default.track.points[i].roll == pytest.approx(before.points[i].roll + ROLL_RATE / 2)
+    assert steps_of(default) == 1
+    default.hold("a", 15, mod=CTRL)  # Ctrl: faster, the other way
+    expected = before.points[i].roll + ROLL_RATE / 2 - ROLL_RATE * FAST / 4
+    assert default.track.points[i].roll == pytest.approx(expected)
+    assert steps_of(default) == 2
+    default.tap("z", CTRL)
+    default.tap("z", CTRL)
+    assert default.track == before
+    assert not default.session.dirty
+
+
+def test_w_and_s_change_the_width(default):
+    from editor.tool import WIDTH_RATE
+
+    i = default.pickable(kinds=("joint",))[0]
+    default.select(i)
+    w0 = default.track.points[i].width
+    default.hold("w", 30)
+    assert default.track.points[i].width == pytest.approx(w0 + WIDTH_RATE / 2)
+    default.hold("s", 15)
+    assert default.track.points[i].width == pytest.approx(w0 + WIDTH_RATE / 4)
+    assert steps_of(default) == 2
+
+
+def test_width_below_one_is_refused_with_a_message_and_the_track_stays_valid(default):
+    i = default.pickable(kinds=("joint",))[0]
+    default.select(i)
+    default.down("s")  # S first, then Ctrl for speed (Ctrl+S would save)
+    default.frames(1)
+    default.down(pygame.K_LCTRL, CTRL)
+    default.frames(60)  # 1 s at 16 m/s: far past the minimum
+    default.up("s")
+    default.release_mods()
+    default.frames(1)
+    assert not (default.data_dir / "tracks" / "my default.trk").exists()
+    assert default.track.points[i].width == pytest.approx(1.0)
+    validate(default.track)
+    status = default.status()
+    assert "width" in status and len(status) < 160
+    default.tap("z", CTRL)
+    assert default.track.points[i].width == 14.0
+
+
+def test_brackets_step_the_selection_round_the_track(default):
+    n = len(default.track.points)
+    default.select(0)
+    default.tap("]")
+    assert default.tool.selected == 1
+    default.tap("[")
+    default.tap("[")
+    assert default.tool.selected == n - 1
+    assert f"point {n - 1}" in default.status()
+
+
+# --- structural edits -----------------------------------------------------------------------
+def test_e_drag_from_a_point_inserts_one_that_follows_the_cursor_in_one_step(default):
+    track = default.track
+    i = default.pickable(kinds=("handle",))[0]
+    before = track.copy()
+    start = default.screen(i)
+    end = start + np.array([-50.0, 35.0])
+    default.down("e")
+    default.frames(1)
+    default.drag(start, end)
+    default.up("e")
+    default.frames(1)
+    assert len(track.points) == len(before.points) + 1
+    new = default.tool.selected
+    assert new == i + 1
+    assert np.allclose(default.screen(new), end, atol=1.5)
+    assert pos(track, new)[1] == pytest.approx(pos(before, i)[1])
+    validate(track)
+    assert steps_of(default) == 1  # the insert and its drag are one step
+    default.tap("z", CTRL)
+    assert track == before
+    default.tap("y", CTRL)
+    assert len(track.points) == len(before.points) + 1
+    assert np.allclose(default.screen(new), end, atol=1.5)
+
+
+def test_e_click_inserts_a_point_halfway(default):
+    track = default.track
+    i = default.pickable(kinds=("handle",))[0]
+    n = len(track.points)
+    seg = next(s for s in track.segments if i in s[1:-1])
+    nxt = seg[seg.index(i) + 1]
+    expected = (pos(track, i) + pos(track, nxt)) / 2
+    default.down("e")
+    default.click(default.screen(i))
+    default.up("e")
+    default.frames(1)
+    assert len(track.points) == n + 1 and default.tool.selected == i + 1
+    assert np.allclose(pos(track, i + 1), expected)
+    assert steps_of(default) == 1
+
+
+def test_e_drag_from_the_last_point_of_an_open_track_adds_a_segment(sprint):
+    track = sprint.track
+    last = track.segments[-1][-1]
+    sprint.ctx.orbit.target = pos(track, last).copy()  # look at the end of the track
+    sprint.ctx.orbit.distance = 150.0
+    sprint.frames(1)
+    before = track.copy()
+    start = sprint.screen(last)
+    end = start + np.array([120.0, -60.0])
+    sprint.down("e")
+    sprint.drag(start, end, steps=20)
+    sprint.up("e")
+    sprint.frames(1)
+    assert len(track.segments) == len(before.segments) + 1
+    new_end = track.segments[-1][-1]
+    assert track.segments[-1][0] == last and sprint.tool.selected == new_end
+    assert np.allclose(sprint.screen(new_end), end, atol=1.5)
+    validate(track)
+    seg = track.segments[-1]  # the new curve leaves the old end along its tangent
+    assert_collinear(track, last, before.segments[-1][-2], seg[1])
+    assert len(sprint.session.geometry.segments) == len(track.segments)
+    assert steps_of(sprint) == 1
+    sprint.tap("z", CTRL)
+    assert track == before
+
+
+def test_delete_removes_the_selected_point_and_undo_puts_it_back(default):
+    track = default.track
+    i = default.pickable(kinds=("handle",))[0]
+    before = track.copy()
+    default.select(i)
+    default.tap("delete")
+    assert len(track.points) == len(before.points) - 1
+    validate(track)
+    assert len(default.session.geometry.segments) == len(track.segments)
+    default.tap("z", CTRL)
+    assert track == before
+    default.tap("z", CTRL | SHIFT)
+    assert len(track.points) == len(before.points) - 1
+
+
+def test_c_toggles_a_checkpoint_on_a_joint_and_refuses_a_handle(default):
+    track = default.track
+    joint = next(j for j in default.pickable(kinds=("joint",)) if j not in track.checkpoints)
+    default.select(joint)
+    default.tap("c")
+    assert joint in track.checkpoints
+    assert "checkpoint" in default.status()
+    default.tap("c")
+    assert joint not in track.checkpoints
+    handle = default.pickable(kinds=("handle",))[0]
+    default.select(handle)
+    cps = list(track.checkpoints)
+    default.tap("c")
+    assert track.checkpoints == cps
+    assert "not a joint" in default.status()
+    assert steps_of(default) == 2
+
+
+def test_l_closes_an_open_track_into_a_circuit_that_builds_and_opens_it_again(sprint):
+    track = sprint.track
+    before = track.copy()
+    sprint.tap("l")
+    assert track.closed and len(track.segments) == len(before.segments) + 1
+    validate(track)
+    geom = sprint.session.geometry
+    assert geom.closed and len(geom.segments) == len(track.segments)
+    assert "refused" not in sprint.status()
+    sprint.tap("l")
+    assert track == before
+    sprint.tap("z", CTRL)
+    assert track.closed
+    sprint.tap("z", CTRL)
+    assert track == before
+
+
+# --- files ----------------------------------------------------------------------------------
+def menu(app: App) -> list[str]:
+    d = app.ctx.dialog
+    return [] if d is None else [d.title, *d.rows()]
+
+
+def choose(app: App, label: str) -> None:
+    """Pick a dialog item with the arrow keys and Enter, as a user would."""
+    d = app.ctx.dialog
+    labels = [item for item, _ in d.items]
+    target = next(k for k, item in enumerate(labels) if item.startswith(label))
+    while d.selected != target:
+        app.tap("down" if d.selected < target else "up")
+    app.tap("return")
+
+
+def test_ctrl_s_saves_a_user_file_in_place_atomically_keeping_a_backup(sprint):
+    path = sprint.session.path
+    original = path.read_bytes()
+    i = sprint.pickable(kinds=("joint",))[0]
+    sprint.select(i)
+    sprint.hold("d", 20)
+    assert sprint.title().endswith("•") and "sprint-copy.trk" in sprint.title()
+    sprint.tap("s", CTRL)
+    assert sprint.ctx.dialog is None
+    assert not sprint.session.dirty and not sprint.title().endswith("•")
+    assert "saved sprint-copy.trk" in sprint.status()
+    saved = load_track(path)
+    assert saved == sprint.track
+    assert path.read_bytes() == dumps_track(sprint.track).encode("utf-8")
+    assert dumps_track(saved) == path.read_text(encoding="utf-8")  # a byte-exact round trip
+    assert path.with_name(path.name + ".bak").read_bytes() == original
+    assert sorted(p.name for p in path.parent.iterdir() if p.name.startswith(".")) == []
+    assert not (SHIPPED / "sprint-copy.trk").exists()
+    assert sprint.track.points[i].width == 13.0 and sprint.track.points[i].roll != 0.0
+
+
+def test_ctrl_s_on_a_shipped_track_asks_a_name_and_saves_the_users_copy(default):
+    target = default.data_dir / "tracks" / "Hill_Climb.trk"
+    target.unlink(missing_ok=True)
+    i = default.pickable(kinds=("joint",))[0]
+    default.select(i)
+    default.hold("w", 12)
+    default.tap("s", CTRL)
+    assert menu(default)[0] == "Save track as"
+    assert default.ctx.dialog.text == "my default"
+    for _ in range(len("my default")):
+        default.tap("backspace")
+    default.type("Hill/Climb")  # a separator cannot leave the folder: it becomes _
+    assert default.ctx.dialog.text == "Hill/Climb"
+    default.tap("return")
+    assert default.ctx.dialog is None
+    assert target.exists() and default.session.path == target
+    assert not default.session.dirty and not default.session.shipped
+    assert load_track(target) == default.track
+    assert default.track.name == "Hill_Climb"
+    assert "Hill_Climb.trk" in default.title() and not default.title().endswith("•")
+    # saving again writes the same file without asking
+    default.hold("w", 6)
+    default.tap("s", CTRL)
+    assert default.ctx.dialog is None and load_track(target) == default.track
+
+
+def test_saving_as_an_existing_name_asks_before_overwriting(default):
+    existing = user_copy(default, "sprint", "taken")
+    before = existing.read_bytes()
+    default.select(default.pickable(kinds=("joint",))[0])
+    default.hold("d", 6)
+    default.tap("f5")
+    for _ in range(len(default.ctx.dialog.text)):
+        default.tap("backspace")
+    default.type("taken")
+    default.tap("return")
+    assert "exists: overwrite it?" in menu(default)[0]
+    choose(default, "Cancel")  # back to the name field, nothing written
+    assert menu(default)[0] == "Save track as" and existing.read_bytes() == before
+    default.tap("return")
+    choose(default, "Overwrite")
+    assert default.ctx.dialog is None
+    assert load_track(existing) == default.track and default.session.path == existing
+
+
+def test_ctrl_n_asks_before_dropping_unsaved_changes(default):
+    default.select(default.pickable(kinds=("joint",))[0])
+    default.hold("d", 6)
+    edited = default.track.copy()
+    default.tap("n", CTRL)
+    assert menu(default)[0] == "Unsaved changes"
+    choose(default, "Cancel")
+    assert default.track == edited and default.session.dirty
+    default.tap("n", CTRL)
+    choose(default, "Discard")
+    assert default.track.name == "New Track" and default.session.path is None
+    assert "not saved" in default.title() and not default.session.dirty
+    default.tap("n", CTRL)  # nothing to lose now: no question
+    assert default.ctx.dialog is None
+
+
+def test_ctrl_o_lists_shipped_and_user_tracks_and_opens_one(default):
+    user_copy(default, "loop", "my-loop")
+    default.tap("o", CTRL)
+    rows = menu(default)
+    assert rows[0] == "Open track  (Enter opens, Esc cancels)" or rows[0].startswith("Open")
+    assert any("default" in r and "shipped" in r for r in rows)
+    assert any("my-loop" in r and "yours" in r for r in rows)
+    choose(default, "my-loop")
+    assert default.session.path.name == "my-loop.trk" and default.track.name == "Loop"
+    assert not default.session.dirty and default.ctx.dialog is None
+    default.tap("z", CTRL)  # opening starts a new history
+    assert default.session.path.name == "my-loop.trk" and default.track.name == "Loop"
+
+
+def test_closing_the_window_with_unsaved_changes_asks_first(default):
+    default.select(default.pickable(kinds=("joint",))[0])
+    default.hold("a", 6)
+    post(pygame.QUIT)
+    default.frames(1)
+    assert menu(default)[0] == "Unsaved changes" and not default.ctx.quit
+    choose(default, "Cancel")
+    assert not default.ctx.quit and default.session.dirty
+
+
+# --- race and back --------------------------------------------------------------------------
+def car_state(app: App):
+    import esper
+
+    return next(car for _, car in esper.get_component(Car)).state
+
+
+def test_tab_races_the_edited_track_from_the_start_and_tab_comes_back(default):
+    track = default.track
+    i = default.pickable(kinds=("handle",))[0]
+    default.drag(default.screen(i), default.screen(i) + np.array([40.0, 10.0]))
+    edited = track.copy()
+    default.tap("tab")
+    assert default.ctx.mode == RACE
+    race = default.ctx.race
+    assert race.phase == "countdown" and race.countdown_number == 3
+    start = default.session.geometry.centerline().position[0]
+    assert np.linalg.norm(car_state(default).position - start) < 2.0
+    assert default.ctx.race.line is not None
+    default.frames(40, dt=0.08)  # through the countdown
+    default.down("w")  # the car drives off
+    default.frames(40)
+    default.up("w")
+    default.frames(1)
+    assert race.phase == "racing"
+    car = car_state(default).position.copy()
+    assert np.linalg.norm(car - start) > 1.0
+    default.tap("tab")
+    assert default.ctx.mode == EDITOR
+    assert np.linalg.norm(default.ctx.orbit.target - car) < 5.0
+    assert default.ctx.orbit.distance < 150.0
+    assert track == edited  # racing changed nothing, and W held in the race set no width
+    assert default.session.dirty
+    default.tap("f2")
+    assert default.ctx.mode == RACE and default.ctx.race.phase == "countdown"
+    default.tap("tab")
+    assert default.ctx.mode == EDITOR
+
+
+def test_switching_to_race_and_every_30_s_of_unsaved_work_write_the_recovery_file(default):
+    recovery_path().unlink(missing_ok=True)
+    default.frames(2)
+    assert not recovery_path().exists()  # nothing unsaved: no recovery file
+    i = default.pickable(kinds=("joint",))[0]
+    default.select(i)
+    default.hold("d", 6)
+    default.frames(5)
+    assert not recovery_path().exists()  # not yet 30 s
+    default.session.last_autosave -= AUTOSAVE_SECONDS + 0.5  # half a minute passes
+    default.frames(1)
+    found = read_recovery()
+    assert found is not None and found[0] == default.track
+    assert found[1] == SHIPPED / "default.trk"
+    default.hold("d", 6)
+    default.tap("tab")  # to the race: the recovery file has the latest state
+    assert read_recovery()[0] == default.track
+    default.tap("tab")
+    default.tap("z", CTRL)
+    default.tap("z", CTRL)  # back to the saved state: nothing to recover any more
+    assert not default.session.dirty
+    default.frames(1)
+    assert not recovery_path().exists()
+
+
+def test_after_a_crash_the_next_launch_offers_the_unsaved_track(app):
+    app.open(user_copy(app, "sprint", "crashy"))
+    i = app.pickable(kinds=("joint",))[0]
+    app.select(i)
+    app.hold("d", 20)
+    app.drag(app.screen(i), app.screen(i) + np.array([30.0, 20.0]))
+    unsaved = app.track.copy()
+    app.tap("tab")  # writes the recovery file
+    app.frames(3)
+    # the program dies here (no clean exit) and the user starts it again
+    app.launch(Session.open(SHIPPED / "default.trk"))
+    assert app.modes.offer_recovery()
+    assert menu(app)[0].startswith("Restore unsaved work on 'Sprint'")
+    choose(app, "Restore")
+    assert app.track == unsaved and app.session.dirty
+    assert app.session.path == app.data_dir / "tracks" / "crashy.trk"
+    assert app.title().endswith("•")
+    app.tap("s", CTRL)  # saved back to the file it came from; the recovery file goes
+    assert load_track(app.data_dir / "tracks" / "crashy.trk") == unsaved
+    assert not recovery_path().exists()
+    app.launch(Session.open(SHIPPED / "default.trk"))
+    assert not app.modes.offer_recovery()
+
+
+def test_a_recovery_can_be_discarded(app):
+    app.open(SHIPPED / "default.trk")
+    app.select(app.pickable(kinds=("joint",))[0])
+    app.hold("w", 6)
+    app.tap("tab")
+    app.launch(Session.open(SHIPPED / "sprint.trk"))
+    assert app.modes.offer_recovery()
+    choose(app, "Discard")
+    assert app.track.name == "Sprint" and not app.session.dirty
+    assert not recovery_path().exists()
+
+
+# --- menu and help --------------------------------------------------------------------------
+def test_f1_toggles_the_keys_and_esc_closes_them(default):
+    from systems.hud import EDITOR_KEYS
+
+    default.tap("f1")
+    assert default.game.systems["hud"].hud.help == EDITOR_KEYS
+    default.tap("f1")
+    assert default.game.systems["hud"].hud.help is None
+    default.tap("f1")
+    default.tap("escape")
+    assert default.game.systems["hud"].hud.help is None and default.ctx.dialog is None
+
+
+def test_esc_opens_the_pause_menu_and_its_items_work(default):
+    default.tap("escape")
+    rows = menu(default)
+    assert rows[0] == "Paused" and default.ctx.paused
+    assert default.game.systems["hud"].hud.menu is not None
+    for item in ("Resume", "Race this track", "Save", "New track", "Open track", "Keys",
+                 "Quit"):  # fmt: skip
+        assert any(r.startswith(item) for r in rows[1:]), item
+    choose(default, "Resume")
+    assert default.ctx.dialog is None and not default.ctx.paused
+    default.tap("escape")
+    default.tap("escape")  # Esc again closes the menu
+    assert default.ctx.dialog is None and not default.ctx.paused
+    default.tap("escape")
+    choose(default, "Keys")
+    assert default.ctx.show_help and not default.ctx.paused
+    default.tap("f1")
+    default.tap("escape")
+    choose(default, "Open track")
+    assert menu(default)[0].startswith("Open track")
+    default.tap("escape")
+    assert default.ctx.dialog is None and not default.ctx.paused
+    default.tap("escape")
+    choose(default, "Race this track")
+    assert default.ctx.mode == RACE and not default.ctx.paused
+    default.tap("escape")
+    rows = menu(default)
+    assert any(r.startswith("Restart race") for r in rows)
+    assert any(r.startswith("Edit this track") for r in rows)
+    choose(default, "Edit this track")
+    assert default.ctx.mode == EDITOR
+    default.tap("escape")
+    choose(default, "Quit")  # nothing unsaved: quits at once
+    assert default.ctx.quit
+    default.ctx.quit = False
+
+
+# --- a whole session ------------------------------------------------------------------------
+def test_a_scripted_session_gives_the_saved_file_it_should(app):
+    """Open a user's copy of the sprint, reshape a turn, add a segment from the end, close the
+    loop, undo and redo, save, race, come back: the file on disk is the track built."""
+    path = user_copy(app, "sprint", "my-sprint")
+    app.open(path)
+    original = app.track.copy()
+    track = app.track
+
+    # 1. reshape a turn: drag a handle next to a joint, sideways on the ground
+    handle = next(h for h in app.pickable(kinds=("handle",)) if joint_of(track, h))
+    joint, opposite = joint_of(track, handle)
+    grab_px = app.screen(handle)
+    drop_px = grab_px + np.array([45.0, 30.0])
+    cam = app.ctx.camera
+    y = original.points[handle].pos[1]
+    grab = ground_hit(cam, np.round(grab_px), y) - pos(original, handle)
+    app.drag(grab_px, drop_px)
+    expected_handle = ground_hit(cam, np.round(drop_px), y) - grab
+    assert np.allclose(pos(track, handle), expected_handle, atol=1e-6)
+    assert_collinear(track, joint, handle, opposite)
+    reshaped = track.copy()
+
+    # 2. add a segment: E+drag from the last point (look at it first)
+    last = track.segments[-1][-1]
+    app.ctx.orbit.target = pos(track, last).copy()
+    app.ctx.orbit.distance = 160.0
+    app.frames(1)
+    cam = app.ctx.camera
+    start_px = app.screen(last)
+    end_px = start_px + np.array([80.0, -90.0])
+    app.down("e")
+    app.drag(start_px, end_px, steps=16)
+    app.up("e")
+    app.frames(1)
+    new_end = track.segments[-1][-1]
+    assert len(track.segments) == len(original.segments) + 1
+    expected_end = ground_hit(cam, np.round(end_px), original.points[last].pos[1])
+    assert np.allclose(pos(track, new_end), expected_end, atol=1e-6)
+
+    # 3. close the loop
+    app.tap("l")
+    assert track.closed and len(track.segments) == len(original.segments) + 2
+    built = track.copy()
+    assert steps_of(app) == 3
+
+    # 4. undo and redo freely
+    app.tap("z", CTRL)
+    assert not track.closed
+    app.tap("z", CTRL)
+    assert track == reshaped
+    app.tap("y", CTRL)
+    app.tap("z", CTRL | SHIFT)
+    assert track == built
+    app.tap("z", CTRL)
+    app.tap("z", CTRL)
+    app.tap("z", CTRL)
+    assert track == original and not app.session.dirty
+    for _ in range(3):
+        app.tap("y", CTRL)
+    assert track == built and app.session.dirty
+
+    # 5. save, race, come back
+    app.tap("s", CTRL)
+    assert app.ctx.dialog is None and not app.session.dirty
+    app.tap("tab")
+    assert app.ctx.mode == RACE and app.ctx.race.closed
+    app.frames(60, dt=0.05)
+    app.tap("tab")
+    assert app.ctx.mode == EDITOR and track == built
+
+    # the file is the track built, byte for byte, and the old file is its backup
+    assert path.read_bytes() == dumps_track(built).encode("utf-8")
+    saved = load_track(path)
+    assert saved == built and saved.closed
+    validate(saved)
+    assert load_track(path.with_name(path.name + ".bak")) == original
+    untouched = set(range(len(original.points))) - {joint, handle, opposite, last}
+    untouched -= set(original.segments[-1])
+    for i in untouched:
+        assert saved.points[i] == original.points[i]
