@@ -22,7 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.original import original_segment  # noqa: E402
+from benchmarks.original import original_segment_mesh  # noqa: E402
 from game.track import bezier  # noqa: E402
 from game.track.build import TrackGeometry  # noqa: E402
 from game.track.model import TrackPoint  # noqa: E402
@@ -84,7 +84,7 @@ def main() -> int:
         ours = median_ms(lambda geom=geom: geom.rebuild({k}), args.repeat)
         ctrl = tr.segment_controls(k)
         samples = len(geom.segments[k].samples.t) - 1
-        base = median_ms(lambda ctrl=ctrl, n=samples: original_segment(ctrl, n), 5, 1)
+        base = median_ms(lambda ctrl=ctrl, n=samples: original_segment_mesh(ctrl, n), 5, 1)
         rows.append((f"one segment, order {order} ({samples + 1} samples)", ours, base,
                      "original", ours <= 0.5))  # fmt: skip
 
@@ -95,7 +95,7 @@ def main() -> int:
 
     def original_all():
         for c, n in zip(ctrls, counts, strict=True):
-            original_segment(c, n)
+            original_segment_mesh(c, n)
 
     base = median_ms(original_all, 3, 0)
     rows.append((f"whole track ({geom.length:.0f} m, {sum(counts)} samples)", ours, base,

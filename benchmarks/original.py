@@ -2,7 +2,10 @@
 
 Per sample: the recursive modified De Casteljau (position, slope, roll and width; exponential
 in the order), then the quaternion "nudge" from the previous slope to this one, then a roll
-quaternion, then the cross-section rotated and placed (report §3.1–3.2).
+quaternion, then the cross-section rotated and placed (report §3.1–3.2). Then, as the report's
+listing ends, "calculate indices and normals for the mesh" (face normals added to their
+vertices, triangle by triangle, then normalised), and the chunking algorithm of §3.3 copying
+each chunk's vertices slice by slice.
 """
 
 from __future__ import annotations
@@ -73,3 +76,55 @@ def original_segment(points: np.ndarray, resolution: int) -> np.ndarray:
         rings.append(local @ m.T + pos)
         last_slope = slope
     return np.array(rings)
+
+
+def original_mesh(rings: np.ndarray, widths) -> tuple[list, list, list]:
+    """Indices, vertex normals and chunks of one segment, the way the original built them."""
+    n, ring = rings.shape[0], rings.shape[1]
+    verts = [tuple(v) for v in rings.reshape(-1, 3)]
+    indices = []
+    for i in range(n - 1):
+        for e in range(ring // 2):
+            a, b = i * ring + 2 * e, i * ring + 2 * e + 1
+            indices += [a, b, b + ring, a, b + ring, a + ring]
+    normals = [[0.0, 0.0, 0.0] for _ in verts]
+    for t in range(0, len(indices), 3):
+        ia, ib, ic = indices[t], indices[t + 1], indices[t + 2]
+        a, b, c = verts[ia], verts[ib], verts[ic]
+        u = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+        v = (c[0] - a[0], c[1] - a[1], c[2] - a[2])
+        nx, ny, nz = u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]
+        for k in (ia, ib, ic):
+            normals[k][0] += nx
+            normals[k][1] += ny
+            normals[k][2] += nz
+    for nrm in normals:
+        length = math.sqrt(nrm[0] ** 2 + nrm[1] ** 2 + nrm[2] ** 2) or 1.0
+        nrm[0] /= length
+        nrm[1] /= length
+        nrm[2] /= length
+    chunks = []
+    i = 0
+    centres = [np.mean(r, axis=0) for r in rings]
+    while i < n - 1:
+        dist, slices = 0.0, 0
+        while i + slices < n - 1 and dist < widths[i]:
+            dist += float(np.linalg.norm(centres[i + slices + 1] - centres[i + slices]))
+            slices += 1
+        if i + slices == n - 2:
+            slices += 1
+        chunk = []
+        for sl in range(slices + 1):
+            for j in range(ring):
+                chunk.append(verts[(i + sl) * ring + j])
+        chunks.append(chunk)
+        i += slices
+    return indices, normals, chunks
+
+
+def original_segment_mesh(points: np.ndarray, resolution: int):
+    """Everything the original made for one segment: vertices, indices, normals, chunks."""
+    rings = original_segment(points, resolution)
+    widths = [float(w) for w in np.interp(np.linspace(0, 1, resolution + 1),
+                                          np.linspace(0, 1, len(points)), points[:, 4])]
+    return original_mesh(rings, widths)

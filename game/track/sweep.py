@@ -119,6 +119,20 @@ def ring_positions(position, right, up, width) -> np.ndarray:
     )
 
 
+_template = {"intervals": 0, "indices": np.zeros((0, 3), np.uint32)}
+
+
+def strip_indices(intervals: int) -> np.ndarray:
+    """Triangle indices of a run of `intervals` ring intervals: a slice of a cached template."""
+    if intervals > _template["intervals"]:
+        size = max(intervals, 2 * _template["intervals"], 256)
+        _template["indices"] = ((np.arange(size, dtype=np.uint32) * RING)[:, None, None]
+                                + _STRIP[None].astype(np.uint32)).reshape(-1, 3)  # fmt: skip
+        _template["intervals"] = size
+        _template["indices"].setflags(write=False)  # shared by every segment's mesh
+    return _template["indices"][: intervals * TRIS_PER_INTERVAL]
+
+
 def sweep(position, right, up, width, s, cap_start=False, cap_end=False):
     """Mesh of one run of cross-sections, and its float64 ring positions (for collision)."""
     n = len(position)
@@ -127,13 +141,11 @@ def sweep(position, right, up, width, s, cap_start=False, cap_end=False):
         PROFILE_NORMAL[None, :, 0, None] * right[:, None, :]
         + PROFILE_NORMAL[None, :, 1, None] * up[:, None, :]
     )
-    uv = np.empty((n, RING, 2))
+    uv = np.empty((n, RING, 2), np.float32)
     uv[:, :, 0] = PROFILE_U[None, :]
     uv[:, :, 1] = s[:, None]
-    material = np.broadcast_to(PROFILE_KIND, (n, RING))
-    indices = ((np.arange(n - 1) * RING)[:, None, None] + _STRIP[None]).reshape(-1, 3)
     parts = [(rings.reshape(-1, 3), normals.reshape(-1, 3), uv.reshape(-1, 2),
-              material.reshape(-1), indices)]  # fmt: skip
+              np.tile(PROFILE_KIND, n), strip_indices(n - 1))]  # fmt: skip
     count = n * RING
     for enabled, i, tris, sign in ((cap_start, 0, CAP_TRIS_BACK, -1.0),
                                    (cap_end, n - 1, CAP_TRIS_FRONT, 1.0)):  # fmt: skip
@@ -146,16 +158,20 @@ def sweep(position, right, up, width, s, cap_start=False, cap_end=False):
             np.broadcast_to(sign * tangent, corner_pos.shape),
             np.column_stack((_CORNERS[:, 0] * 0.5 + 0.5, np.full(len(_CORNERS), s[i]))),
             np.full(len(_CORNERS), CAP, dtype=np.uint8),
-            tris + count,
+            (tris + count).astype(np.uint32),
         ))  # fmt: skip
         count += len(_CORNERS)
-    mesh = Mesh(
-        np.concatenate([p[0] for p in parts]).astype(np.float32),
-        np.concatenate([p[1] for p in parts]).astype(np.float32),
-        np.concatenate([p[2] for p in parts]).astype(np.float32),
-        np.concatenate([p[3] for p in parts]).astype(np.uint8),
-        np.concatenate([p[4] for p in parts]).astype(np.uint32),
-    )
+    if len(parts) == 1:  # no caps: no concatenation
+        pos, nrm, tex, material, indices = parts[0]
+        mesh = Mesh(pos.astype(np.float32), nrm.astype(np.float32), tex, material, indices)
+    else:
+        mesh = Mesh(
+            np.concatenate([p[0] for p in parts]).astype(np.float32),
+            np.concatenate([p[1] for p in parts]).astype(np.float32),
+            np.concatenate([p[2] for p in parts]).astype(np.float32),
+            np.concatenate([p[3] for p in parts]).astype(np.uint8),
+            np.concatenate([p[4] for p in parts]).astype(np.uint32),
+        )
     return mesh, rings
 
 
