@@ -125,8 +125,7 @@ class Race:
             shown = self.countdown_number
             self.countdown_left -= dt
             if self.countdown_left <= 0.0:
-                self.phase = "racing"
-                self.clock = -self.countdown_left  # the start signal fell inside this update
+                self.phase = "racing"  # the clock starts at the signal, with the car
                 out.append(RaceEvent("go", 0.0, 1))
             elif self.countdown_number < shown:
                 out.append(RaceEvent("countdown", float(self.countdown_number)))

@@ -93,8 +93,9 @@ class PhysicsSystem(esper.Processor):
             world = self.race.world()
             while self.accumulator >= DT and steps < MAX_STEPS_PER_FRAME:
                 car.previous = car.state.copy()
-                controls = self.race.controls_for(car)
-                events = step(car.state, controls, world, DT)
+                events = []
+                if self.race.moving():  # the car waits for the start signal
+                    events = step(car.state, self.race.controls_for(car), world, DT)
                 car.controls.reset = False
                 self.race.after_step(car, events)
                 self.accumulator -= DT

@@ -58,9 +58,13 @@ class RaceSystem(esper.Processor):
         self.banner = None
 
     # --- per physics step -------------------------------------------------------------------
+    def moving(self) -> bool:
+        """The car moves once the countdown is over (and coasts to a stop after the finish)."""
+        return self.race is not None and self.race.phase != "countdown"
+
     def controls_for(self, car: Car) -> Controls:
-        if self.race is None or not self.race.running:
-            return Controls(reset=car.controls.reset)
+        if self.race is None or self.race.finished:
+            return Controls(brake=1.0)
         if car.autopilot and self.autopilot is not None:
             c = self.autopilot.controls(car.state)
             c.reset = car.controls.reset

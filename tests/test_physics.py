@@ -126,24 +126,37 @@ def test_chunk_queries_match_brute_force(grid, monkeypatch):
     geom = pt.build(pt.figure_eight())
     index = ChunkIndex(geom)
     assert (index.grid is not None) == grid
-    chunks = geom.chunks()
     rng = np.random.default_rng(3)
     for _ in range(200):
         p = rng.uniform(-130, 130, 3) * (1, 0.1, 1)
         r = rng.uniform(0.5, 20)
-        want = [k for k, c in enumerate(chunks) if np.linalg.norm(c.center - p) <= c.radius + r]
-        assert index.query_sphere(p, r).tolist() == want
+        dist = np.linalg.norm(index.centers - p, axis=1)
+        assert index.query_sphere(p, r).tolist() == np.flatnonzero(dist <= index.radii + r).tolist()
         q = p + rng.normal(size=3) * 10
         got = index.query_capsule(p, q, r).tolist()
-        for k, c in enumerate(chunks):  # the capsule holds the segment's end spheres
-            near = min(np.linalg.norm(c.center - p), np.linalg.norm(c.center - q))
-            if near <= c.radius + r:
+        for k in range(index.count):  # the capsule holds the segment's end spheres
+            near = min(np.linalg.norm(index.centers[k] - p), np.linalg.norm(index.centers[k] - q))
+            if near <= index.radii[k] + r:
                 assert k in got
     ids = np.array([2, 3, 9])
     tris = index.triangles(ids)
-    assert len(tris) == sum(len(chunks[k].a) for k in ids)
-    assert np.array_equal(np.unique(tris.aux[col.CHUNK]), ids)
-    assert np.allclose(tris.corners()[:, 0], np.concatenate([chunks[k].a for k in ids]))
+    want = [index.all.tris.planes[index.all.starts[k] : index.all.starts[k + 1]] for k in ids]
+    assert np.array_equal(tris.planes, np.concatenate(want))
+
+
+def test_index_chunks_bound_their_triangles():
+    geom = pt.build(pt.oval(width=60.0))  # wide: the generator's chunks are 60 m long
+    index = ChunkIndex(geom)
+    chunks = geom.chunks()
+    assert index.count > 2 * len(chunks)
+    corners = index.all.tris.corners()
+    assert np.allclose(corners[:, 0], np.concatenate([c.a for c in chunks]))
+    for k in range(index.count):
+        a, b = index.all.starts[k], index.all.starts[k + 1]
+        assert 0 < (b - a) <= spatial.MAX_INTERVALS * 16
+        d = np.linalg.norm(corners[a:b] - index.centers[k], axis=2)
+        assert d.max() <= index.radii[k] + 1e-9
+        assert set(index.all.tris.aux[col.CHUNK, a:b].tolist()) == {index.chunk_of[k]}
 
 
 def test_index_rebuilds_after_an_edit():

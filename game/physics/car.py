@@ -13,7 +13,8 @@ candidate chunks' triangles at once (one matrix product for all three):
 - the wall sphere: the deepest wall triangle it touches pushes the car back and costs speed.
 Off the track (past an open end) the car flies under world gravity, lands on any road it meets
 from its driving side (a bridge's lower road) and is put back at its last checkpoint below the
-kill height. Everything is a function of the inputs: same inputs, same trace, bit for bit.
+kill height (or when airborne for longer than any fall takes: stuck on a wall top).
+Everything is a function of the inputs: same inputs, same trace, bit for bit.
 """
 
 from __future__ import annotations
@@ -75,9 +76,12 @@ class Controls:
 
 @dataclass(frozen=True)
 class Event:
-    kind: str  # wall, leave, land, fall (below the kill height or stuck in the air), reset,
-    # overheat, cooled
-    value: float = 0.0  # wall / land: impact speed (m/s)
+    """wall (value: speed into it), leave (the road), land (value: speed into the road),
+    fall (below the kill height, or airborne too long: stuck on a wall top), reset (put back
+    at the last checkpoint), overheat (boost cut), cooled (boost back)."""
+
+    kind: str
+    value: float = 0.0
 
 
 @dataclass

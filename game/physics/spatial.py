@@ -1,6 +1,10 @@
 """Which chunks can a sphere or a moving sphere touch: the broad phase over chunk spheres.
 
-Up to GRID_FROM chunks (a track of about 10 km) the query is numpy over all chunk spheres: a
+The index's chunks are the generator's chunks (geom.chunks()), each cut into runs of at most
+MAX_INTERVALS sample intervals with their own bounding spheres: the generator makes chunks
+one track width long, so on a wide track one chunk holds hundreds of triangles, and the
+narrow phase would test them all for a car that touches a few.
+Up to GRID_FROM chunks (a track of about 10 km) a query is numpy over all chunk spheres: a
 handful of array operations, cheaper than any Python-level structure. Longer tracks get a
 uniform grid hash of the chunk spheres, so the cost stays flat. Measured on this machine for a
 sphere query: brute force 7 µs at 200 chunks, 15 µs at 1,000, 55 µs at 5,000, 240 µs at
@@ -17,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from game.track.build import TrackGeometry
+from game.track.chunks import Chunk
 from game.track.sweep import TRIS_PER_INTERVAL
 
 from . import collision
@@ -24,12 +29,13 @@ from . import collision
 # Profile edges a car on the road can touch: the road and the inner faces of both walls
 # (sweep._EDGES: 0 road, 1 right wall inner face, 7 left wall inner face).
 DRIVE_EDGES = (0, 1, 7)
+MAX_INTERVALS = 8  # sample intervals per chunk of the index (at most about 14 m of track)
 GRID_FROM = 800  # chunks: from here on a grid beats testing every chunk sphere
 
 
 class ChunkIndex:
     def __init__(self, geom: TrackGeometry):
-        self._packed: dict[int, tuple[object, collision.Triangles]] = {}
+        self._packed: dict[int, tuple[Chunk, collision.Triangles]] = {}
         self.rebuild(geom)
 
     def rebuild(self, geom: TrackGeometry) -> None:
@@ -38,15 +44,12 @@ class ChunkIndex:
         their packed triangles, so an edit costs about its own segments (measured: 6 ms for
         the default circuit, against 20 ms for packing all of it)."""
         chunks = geom.chunks()
-        self.count = len(chunks)
-        self.centers = np.array([c.center for c in chunks], dtype=float).reshape(-1, 3)
-        self.radii = np.array([c.radius for c in chunks], dtype=float)
-        self.segment = np.array([c.segment for c in chunks], dtype=np.int64)
-        self.grid = _Grid(self.centers, self.radii) if len(chunks) >= GRID_FROM else None
         if not chunks:
             empty = collision.pack(*(np.zeros((0, 3)),) * 3)
             self.all = self.drive = _Packed(empty, np.zeros(1, dtype=np.int64))
             self._packed = {}
+            none = np.zeros(0, dtype=np.int64)
+            self._set_spheres(np.zeros((0, 3)), np.zeros(0), none, none)
             return
         self._packed = {id(c): (c, self._pack(c)) for c in chunks}
         tris = collision.Triangles.concatenate([self._packed[id(c)][1] for c in chunks])
@@ -56,14 +59,36 @@ class ChunkIndex:
         sizes = [len(g.samples.t) - 1 for g in geom.segments]
         seg_offset = np.concatenate(([0], np.cumsum(sizes)))
         local = np.concatenate([np.arange(n) for n in counts.tolist()])
-        ring = np.repeat([c.first_ring for c in chunks], counts) + local // TRIS_PER_INTERVAL
-        tris.aux[collision.SAMPLE] = seg_offset[np.repeat(self.segment, counts)] + ring
+        interval = local // TRIS_PER_INTERVAL
+        segment = np.array([c.segment for c in chunks], dtype=np.int64)
+        ring = np.repeat([c.first_ring for c in chunks], counts) + interval
+        tris.aux[collision.SAMPLE] = seg_offset[np.repeat(segment, counts)] + ring
         tris.aux[collision.CHUNK] = np.repeat(np.arange(len(chunks)), counts)
-        self.all = _Packed(tris, np.concatenate(([0], np.cumsum(counts))))
+        # Cut each chunk into runs of at most MAX_INTERVALS intervals, as even as they come.
+        starts = []
+        offset = 0
+        for c, n in zip(chunks, counts.tolist(), strict=True):
+            intervals = c.last_ring - c.first_ring
+            parts = max(1, math.ceil(intervals / MAX_INTERVALS))
+            cuts = np.linspace(0, intervals, parts + 1).round().astype(np.int64)[:-1]
+            starts.extend((offset + cuts * TRIS_PER_INTERVAL).tolist())
+            offset += n
+        starts_arr = np.array(starts + [offset], dtype=np.int64)
+        self.all = _Packed(tris, starts_arr)
         keep = np.flatnonzero(np.isin((local % TRIS_PER_INTERVAL) // 2, DRIVE_EDGES))
-        self.drive = _Packed(tris.take(keep), np.searchsorted(keep, self.all.starts))
+        self.drive = _Packed(tris.take(keep), np.searchsorted(keep, starts_arr))
+        center, radius = _spheres(tris.corners(), starts_arr[:-1])
+        chunk_of = tris.aux[collision.CHUNK, starts_arr[:-1]].astype(np.int64)
+        self._set_spheres(center, radius, chunk_of, segment[chunk_of])
 
-    def _pack(self, chunk) -> collision.Triangles:
+    def _set_spheres(self, centers, radii, chunk_of, segment) -> None:
+        self.count = len(radii)
+        self.centers, self.radii = centers, radii
+        self.chunk_of = chunk_of  # the generator chunk each chunk of the index comes from
+        self.segment = segment
+        self.grid = _Grid(centers, radii) if self.count >= GRID_FROM else None
+
+    def _pack(self, chunk: Chunk) -> collision.Triangles:
         cached = self._packed.get(id(chunk))
         if cached is not None and cached[0] is chunk:
             return cached[1]
@@ -127,6 +152,16 @@ class ChunkIndex:
         return float(self.all.tris.corners()[:, :, 1].max())
 
 
+def _spheres(corners: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding spheres (box centre, farthest corner) of runs of triangles starting at starts."""
+    lo = np.minimum.reduceat(corners.min(axis=1), starts, axis=0)
+    hi = np.maximum.reduceat(corners.max(axis=1), starts, axis=0)
+    center = 0.5 * (lo + hi)
+    run = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(corners))))
+    d2 = ((corners - center[run][:, None, :]) ** 2).sum(axis=2).max(axis=1)
+    return center, np.sqrt(np.maximum.reduceat(d2, starts))
+
+
 @dataclass
 class _Packed:
     tris: collision.Triangles
@@ -142,10 +177,8 @@ class _Grid:
         hi = np.floor((centers + radii[:, None]) / self.cell).astype(np.int64)
         cells: dict[tuple[int, int, int], list[int]] = {}
         for k in range(len(centers)):
-            for i in range(lo[k, 0], hi[k, 0] + 1):
-                for j in range(lo[k, 1], hi[k, 1] + 1):
-                    for m in range(lo[k, 2], hi[k, 2] + 1):
-                        cells.setdefault((i, j, m), []).append(k)
+            for key in _cells(lo[k].tolist(), hi[k].tolist()):
+                cells.setdefault(key, []).append(k)
         self.cells = {key: np.array(v, dtype=np.int64) for key, v in cells.items()}
         self.empty = np.zeros(0, dtype=np.int64)
 

@@ -1,4 +1,5 @@
-"""What the car drives in: the chunk index, the centre line, world gravity and the kill height."""
+"""What the car drives in: the chunk index, the centre line, world gravity, and the kill height
+and air timeout after which a lost car is put back."""
 
 from __future__ import annotations
 
