@@ -135,7 +135,6 @@ def autopilot_run(geom: TrackGeometry, boost: bool) -> dict:
     return {"finished": race.finished, "events": seen}
 
 
-@pytest.mark.skipif(not SHIPPED, reason="no shipped tracks")
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 @pytest.mark.parametrize("boost", [False, True])
 def test_shipped_tracks_clean(path, boost):
