@@ -10,6 +10,7 @@ and finish), and whether the target holds (median <= 16.7 ms, p99 <= 25 ms).
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -28,6 +29,17 @@ SPEED = 50.0  # m/s along the centre line
 
 def percentile(values, q: float) -> float:
     return float(np.percentile(np.asarray(values), q))
+
+
+def cpu_jiffies() -> tuple[int, int] | None:
+    """(busy jiffies of the whole machine, jiffies of this process and its threads), Linux."""
+    try:
+        fields = Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]
+        user, nice, system, _idle, _iowait, irq, softirq, steal = map(int, fields[:8])
+        mine = Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()
+        return user + nice + system + irq + softirq + steal, int(mine[11]) + int(mine[12])
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def race_hud(scene, t: float, speed: float):
@@ -106,7 +118,9 @@ def main(argv=None) -> int:
 
     timed(frame, 20)  # warm up: shader variants, text textures
     base = timed(lambda i: baseline_frame(), 60)
+    j0, w0 = cpu_jiffies(), time.perf_counter()
     times = timed(frame, args.frames)
+    j1, wall = cpu_jiffies(), time.perf_counter() - w0
     if args.screenshot:
         frame(args.frames)
         win.save_screenshot(args.screenshot)
@@ -117,6 +131,11 @@ def main(argv=None) -> int:
     print(f"frame ms      median {med:6.2f}   p99 {p99:6.2f}   mean {statistics.fmean(times):6.2f}"
           f"   max {max(times):6.2f}")  # fmt: skip
     print(f"baseline ms   median {statistics.median(base):6.2f}   (clear + finish, same window)")
+    if j0 and j1:
+        # Other programs on the machine slow a software renderer down directly: say so.
+        hz, cpus = os.sysconf("SC_CLK_TCK"), os.cpu_count() or 1
+        other = ((j1[0] - j0[0]) - (j1[1] - j0[1])) / hz / (wall * cpus)
+        print(f"other processes used {max(other, 0.0) * 100:.0f}% of the {cpus} CPUs meanwhile")
     ok = med <= TARGET_MEDIAN and p99 <= TARGET_P99
     print(f"target median <= {TARGET_MEDIAN} ms, p99 <= {TARGET_P99} ms: "
           f"{'met' if ok else 'NOT met'}")  # fmt: skip

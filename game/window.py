@@ -8,6 +8,7 @@ this module's methods, so code that never opens a window (`gforce drive`) never 
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -17,13 +18,29 @@ SOFTWARE_RENDERERS = ("llvmpipe", "softpipe", "swrast", "swiftshader", "software
 
 def prepare_offscreen() -> None:
     """Select the headless SDL drivers and PyOpenGL's EGL platform (before pygame/OpenGL)."""
+    if "OpenGL.GL" in sys.modules and os.environ.get("PYOPENGL_PLATFORM") != "egl":
+        raise RuntimeError("OpenGL.GL was imported before the offscreen window was created; "
+                           "headless rendering needs PYOPENGL_PLATFORM=egl set first")  # fmt: skip
     os.environ["SDL_VIDEODRIVER"] = "offscreen"
     os.environ["PYOPENGL_PLATFORM"] = "egl"
     os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
 
+def _no_sound_device() -> bool:
+    """True on Linux when there is plainly no sound device or sound server (a container):
+    trying the mixer there only makes ALSA print errors."""
+    if not sys.platform.startswith("linux") or os.environ.get("SDL_AUDIODRIVER"):
+        return False
+    run = Path(os.environ.get("XDG_RUNTIME_DIR", "/nonexistent"))
+    servers = [run / "pulse" / "native", run / "pipewire-0"]
+    return not (Path("/dev/snd").exists() or os.environ.get("PULSE_SERVER")
+                or any(p.exists() for p in servers))  # fmt: skip
+
+
 def init_audio() -> bool:
     """Start the mixer if a sound device exists; the game runs silently otherwise."""
+    if _no_sound_device():
+        return False
     import pygame
 
     try:
@@ -111,8 +128,9 @@ class Window:
             pg.display.set_mode(self._mode_size(), self._flags())  # no vsync on this driver
 
     def _gl_string(self, name: str) -> str:
-        from OpenGL import GL
+        from game.gfx.gl import load_gl
 
+        GL = load_gl()
         value = GL.glGetString(getattr(GL, name))
         return value.decode(errors="replace") if value else ""
 
@@ -147,8 +165,9 @@ class Window:
 
     def read_pixels(self) -> np.ndarray:
         """The frame drawn so far as (H, W, 3) uint8, top row first."""
-        from OpenGL import GL
+        from game.gfx.gl import load_gl
 
+        GL = load_gl()
         w, h = self.size
         GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
         data = GL.glReadPixels(0, 0, w, h, GL.GL_RGB, GL.GL_UNSIGNED_BYTE)

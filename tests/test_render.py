@@ -12,6 +12,7 @@ os.environ["SDL_VIDEODRIVER"] = "offscreen"
 os.environ["PYOPENGL_PLATFORM"] = "egl"
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+os.environ.setdefault("GFORCE_GL_DEBUG", "1")  # report GL errors (when this module loads GL)
 
 import numpy as np  # noqa: E402
 import pygame  # noqa: E402

@@ -127,7 +127,7 @@ class OrbitCamera:
 
     def zoom(self, steps: float) -> None:
         """Positive steps move closer (one mouse-wheel notch = 1)."""
-        self.distance = min(20000.0, max(2.0, self.distance * 0.88 ** steps))
+        self.distance = min(20000.0, max(2.0, self.distance * 0.88**steps))
 
     def pan(self, dx_px: float, dy_px: float, size=(1280, 720)) -> None:
         """Drag the ground under the cursor: move the target across the horizontal plane."""
@@ -148,7 +148,9 @@ class OrbitCamera:
         lo, hi = p.min(axis=0), p.max(axis=0)
         self.target = 0.5 * (lo + hi)
         radius = max(10.0, 0.5 * float(np.linalg.norm(hi - lo)))
-        self.distance = radius / math.sin(math.radians(self.fov_y) * 0.5) * 1.05
+        # Tracks are mostly flat: seen from above at the pitch, the bounding sphere's radius
+        # over the half field of view leaves a comfortable margin.
+        self.distance = radius / math.tan(math.radians(self.fov_y) * 0.5) * 1.07
 
     def camera(self, size=(1280, 720)) -> Camera:
         eye = self.target + self._offset() * self.distance

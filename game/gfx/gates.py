@@ -26,7 +26,7 @@ BANNER_DEPTH = 1.1
 COLORS = {NEXT: (1.0, 0.72, 0.08), PASSED: (0.18, 0.78, 0.32)}
 IDLE_COLOR = (0.78, 0.8, 0.86)
 GLOW = {PASSED: 0.35}  # the next gate pulses; others shine this much (idle: 0.1)
-FRAME_COLOR = (0.22, 0.23, 0.26)
+FRAME_COLOR = (0.5, 0.52, 0.56)
 
 
 def _box(rows: list, side_lo: float, side_hi: float, lo, hi, part: float) -> None:
@@ -110,8 +110,10 @@ class GateRenderer:
             p.set_vec3("u_right", r)
             p.set_float("u_half_width", g.width * 0.5)
             p.set_vec3("u_color", COLORS.get(g.state, IDLE_COLOR))
-            p.set_float("u_checker", 1.0 if g.kind in (START, FINISH) else 0.0)
-            p.set_float("u_glow", pulse if g.state == NEXT else GLOW.get(g.state, 0.1))
+            checker = g.kind in (START, FINISH)
+            p.set_float("u_checker", 1.0 if checker else 0.0)
+            glow = pulse if g.state == NEXT else GLOW.get(g.state, 0.1)
+            p.set_float("u_glow", max(glow, 0.75) if checker else glow)  # crisp black and white
             self.gpu.draw()
         GL.glDisable(GL.GL_POLYGON_OFFSET_FILL)
         GL.glEnable(GL.GL_CULL_FACE)

@@ -15,15 +15,14 @@ from .shaders import Program
 from .textures import GRASS_PERIOD
 
 SECTORS = 32
-RINGS = (0.0, 4.0, 10.0, 20.0, 40.0, 70.0, 120.0, 200.0, 320.0, 500.0, 750.0, 1.0)  # 1: far
+# Ring radii as fractions of the far distance: dense near the eye, where the disc is seen
+# closely, and spaced so the fog between neighbouring rings stays close to linear.
+RINGS = (0.0, 0.003, 0.007, 0.013, 0.027, 0.047, 0.08, 0.133, 0.213, 0.333, 0.5, 0.75, 1.0)
 
 
 def disc_mesh(far: float = 1.0, rings=RINGS, sectors: int = SECTORS):
-    """Vertices (xz offsets) and counter-clockwise (seen from above) triangles of the disc.
-
-    The last ring is at `far`; rings beyond it are dropped.
-    """
-    radii = [r for r in rings[:-1] if r < far * 0.95] + [far]
+    """Vertices (xz offsets) and counter-clockwise (seen from above) triangles of the disc."""
+    radii = np.asarray(rings) * far
     a = np.linspace(0.0, 2.0 * np.pi, sectors, endpoint=False)
     ring = np.stack((np.cos(a), np.sin(a)), -1)
     xz = np.concatenate([np.zeros((1, 2))] + [ring * r for r in radii[1:]])

@@ -19,7 +19,8 @@ from .shaders import Program
 
 VERTEX = np.dtype([("pos", np.float32, 2), ("uv", np.float32, 2), ("color", np.uint8, 4),
                    ("box", np.float32, 4), ("radius", np.float32)])  # fmt: skip
-CACHE_SIZE = 384
+CACHE_SIZE = 384  # string layouts kept
+MAX_GLYPH = 200  # pixels: larger text is scaled up from this size
 # pygame's own font, opened by path: Font(None, n) scales n by 0.6875 for old times' sake.
 FONT = Path(pygame.__file__).parent / "freesansbold.ttf"
 
@@ -70,6 +71,7 @@ class GlyphAtlas:
         self._reset()
 
     def _reset(self) -> None:
+        self.generation = getattr(self, "generation", -1) + 1  # uvs from before are stale
         self._glyphs.clear()
         self._layouts.clear()
         self._x, self._y, self._row = 0, 0, 0
@@ -127,7 +129,7 @@ class GlyphAtlas:
         spot = self._put(crop, cw, chh)
         if spot is None:  # full: start over (the caller's layouts are dropped too)
             self._reset()
-            spot = self._put(crop, cw, chh)
+            spot = self._put(crop, cw, chh) or (0, 0)  # MAX_GLYPH keeps one glyph smaller
         x, y = spot
         n = self.SIZE
         g = (x / n, y / n, (x + cw) / n, (y + chh) / n, int(x0), int(y0), cw, chh, advance)
@@ -142,12 +144,16 @@ class GlyphAtlas:
         if item is not None:
             self._layouts.move_to_end(key)
             return item
-        rows, x = [], 0.0
-        for ch in text:
-            u0, v0, u1, v1, ox, oy, w, h, adv = self.glyph(ch, size)
-            if w:
-                rows.append((x + ox, oy, x + ox + w, oy + h, u0, v0, u1, v1))
-            x += adv
+        for _ in range(2):  # once more if the atlas started over halfway through
+            generation = self.generation
+            rows, x = [], 0.0
+            for ch in text:
+                u0, v0, u1, v1, ox, oy, w, h, adv = self.glyph(ch, size)
+                if w:
+                    rows.append((x + ox, oy, x + ox + w, oy + h, u0, v0, u1, v1))
+                x += adv
+            if generation == self.generation:
+                break
         quads = np.array(rows, dtype=np.float64).reshape(-1, 8)
         item = self._layouts[key] = (quads, x, float(self.font(size).get_height()))
         while len(self._layouts) > CACHE_SIZE:
@@ -190,7 +196,7 @@ class HudRenderer:
         Text on a panel needs no shadow; text straight over the scene should have one."""
         if not s:
             return 0.0, 0.0
-        quads, w, h = self.atlas.layout(s, max(6, int(round(size * self.k))))
+        quads, w, h = self._layout(s, size)
         if anchor[1] == "c":
             x -= w / 2
         elif anchor[1] == "r":
@@ -209,12 +215,31 @@ class HudRenderer:
         return w, h
 
     def text_width(self, s: str, size: float) -> float:
-        return self.atlas.layout(s, max(6, int(round(size * self.k))))[1] if s else 0.0
+        return self._layout(s, size)[1] if s else 0.0
+
+    def _layout(self, s: str, size: float) -> tuple[np.ndarray, float, float]:
+        """Glyph quads at the window's scale; text bigger than MAX_GLYPH is drawn scaled up,
+        so one glyph always fits the atlas whatever the window size."""
+        px = max(6, int(round(size * self.k)))
+        if px <= MAX_GLYPH:
+            return self.atlas.layout(s, px)
+        quads, w, h = self.atlas.layout(s, MAX_GLYPH)
+        f = px / MAX_GLYPH
+        scaled = quads.copy()
+        scaled[:, :4] *= f
+        return scaled, w * f, h * f
 
     # --- the HUD ------------------------------------------------------------------------------
     def draw(self, hud: Hud | None, size, time_s: float = 0.0) -> None:
         if hud is None:
             return
+        generation = self.atlas.generation
+        self._build(hud, size, time_s)
+        if self.atlas.generation != generation:  # the atlas started over: earlier uvs are stale
+            self._build(hud, size, time_s)
+        self._flush(size)
+
+    def _build(self, hud: Hud, size, time_s: float) -> None:
         w, h = size
         self.k = k = max(0.5, h / 720.0)
         self._blocks = []
@@ -239,7 +264,6 @@ class HudRenderer:
             self._menu(hud, w, h, k)
         if hud.help:
             self._help(hud, w, h, k)
-        self._flush(size)
 
     def _race_panel(self, hud: Hud, k: float) -> None:
         rows = []  # (text, size, colour, right text, right colour)
@@ -299,7 +323,7 @@ class HudRenderer:
     def _menu(self, hud: Hud, w, h, k: float) -> None:
         m = hud.menu
         pw = max(360 * k, max(self.text_width(s, 30) for s in [m.title, *m.items]) + 90 * k)
-        ph = (90 + 50 * len(m.items)) * k
+        ph = (112 + 50 * len(m.items)) * k
         x, y = w / 2 - pw / 2, h / 2 - ph / 2
         self.panel(0, 0, w, h, (0.0, 0.0, 0.0, 0.35), radius=0)
         self.panel(x, y, pw, ph, (0.04, 0.05, 0.08, 0.85), radius=14 * k)
@@ -336,8 +360,13 @@ class HudRenderer:
         w, h = x1 - x0, y1 - y0
         v = np.empty((len(q), 6), dtype=VERTEX)
         v["pos"] = np.stack((x0 + corner[:, 0] * w, y0 + corner[:, 1] * h), -1)
-        v["uv"] = np.stack((q[:, 4, None] + corner[:, 0] * (q[:, 6, None] - q[:, 4, None]),
-                            q[:, 5, None] + corner[:, 1] * (q[:, 7, None] - q[:, 5, None])), -1)
+        v["uv"] = np.stack(
+            (
+                q[:, 4, None] + corner[:, 0] * (q[:, 6, None] - q[:, 4, None]),
+                q[:, 5, None] + corner[:, 1] * (q[:, 7, None] - q[:, 5, None]),
+            ),
+            -1,
+        )
         colors = q[:, 9:].reshape(-1, 4, 4)[:, color_of]
         v["color"] = np.round(np.clip(colors, 0, 1) * 255).astype(np.uint8)
         v["box"] = np.concatenate((np.stack(((corner[:, 0] - 0.5) * w, (corner[:, 1] - 0.5) * h),

@@ -1,4 +1,5 @@
-"""One frame: the car, the track, gates, ground and sky, then overlays and the HUD.
+"""One frame: the car, the track and its pillars, gates, trees, ground and sky, then the
+editor overlays and the HUD.
 
 Opaque things go nearest first and the sky last, so on a software renderer the depth test
 rejects covered pixels before they are shaded (the frame is bound by fill rate there).
@@ -29,9 +30,13 @@ from .textures import Textures
 from .track_renderer import TrackRenderer
 
 FOCUS_FOG = 2.5  # the fog distance is at least this many times the camera's focus distance
+PROPS_WAIT = 0.25  # seconds of no edits before pillars and trees follow the track
 
 
 class Renderer:
+    """Draws frames into a Window's context. `set_track` / `update_track` follow the track
+    geometry; `draw_frame` takes everything else as plain data (see scene.py)."""
+
     def __init__(self, window, env: Environment | None = None):
         self.window = window
         self.env = env or Environment()
@@ -51,6 +56,7 @@ class Renderer:
         self.lines = LineRenderer()
         self.hud = HudRenderer()
         self._t0 = time.perf_counter()
+        self._props_changed: float | None = None  # when the track changed, props not yet
         self.stats: dict = {}
 
     # --- track --------------------------------------------------------------------------------
@@ -60,14 +66,27 @@ class Renderer:
 
     def update_track(self, geom, changed) -> None:
         """Re-upload the segments an edit changed (TrackGeometry.rebuild's return value;
-        None: all). Pillars, trees and the ground height follow the whole track."""
+        None: all). Pillars and trees depend on the whole track and take a few milliseconds
+        to place, so during a drag they wait until the track has been still for a moment."""
         self.track.update(geom, changed)
         self.ground.set_height(self.track.ground_y)
+        self._props_changed = time.perf_counter()
+        if changed is None:
+            self._update_props()
+
+    def _update_props(self) -> None:
+        self.track.update_pillars()
         self.scenery.update(self.track.centerline, self.track.ground_y)
+        self._props_changed = None
 
     # --- frame --------------------------------------------------------------------------------
     def draw_frame(self, camera: Camera, car_matrix=None, gates: list[Gate] = (),
                    overlays=(), hud: Hud | None = None) -> None:  # fmt: skip
+        """Draw one frame seen by `camera`: the car at `car_matrix` (mat.from_frame; None:
+        no car), scene.Gate arches, scene.Markers / scene.Lines overlays and a scene.Hud."""
+        since = self._props_changed
+        if since is not None and time.perf_counter() - since > PROPS_WAIT:
+            self._update_props()
         size = self.window.size
         if tuple(camera.size) != tuple(size):
             camera.size = tuple(size)  # keeps later screen_ray() calls in step with the window
@@ -77,8 +96,9 @@ class Renderer:
         if focus * FOCUS_FOG > env.fog_distance:
             env = replace(env, fog_distance=focus * FOCUS_FOG)
         far = min(camera.far, fog_far(env))
-        view_proj = mat.multiply(camera.view(), mat.perspective(camera.fov_y, camera.aspect,
-                                                                camera.near, far * 1.02))
+        view_proj = mat.multiply(
+            camera.view(), mat.perspective(camera.fov_y, camera.aspect, camera.near, far * 1.02)
+        )
         planes = mat.frustum_planes(view_proj)
         now = time.perf_counter() - self._t0
         eye = np.asarray(camera.eye, dtype=np.float64)
@@ -91,7 +111,7 @@ class Renderer:
             self.car.draw(car_matrix)
         self.track.draw(planes, eye, far)
         self.gates.draw(list(gates), now)
-        self.scenery.draw()
+        self.scenery.draw(planes, eye, far)
         self.ground.draw(eye, far)
         self.sky.draw()
         if car_matrix is not None:

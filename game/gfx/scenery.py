@@ -3,23 +3,26 @@
 Tree sites come from a fixed world grid (one candidate per cell, jittered by a hash of the
 cell), so an edit only removes or brings back the trees near the part of the track that
 moved; the others stay where they were. A site is used when it is clear of the track and
-not too far from it.
+not too far from it. Each tree is a scaled copy of one of two template meshes; the trees are
+grouped into square patches with bounding spheres, culled like the track's chunks.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from . import mat
 from .buffers import GpuMesh
 from .shaders import Program
 
 VERTEX = np.dtype([("pos", np.float32, 3), ("normal", np.float32, 3), ("color", np.uint8, 4)])
-CELL = 26.0  # metres between tree candidates
+CELL = 30.0  # metres between tree candidates
+PATCH = 160.0  # metres per side of a culling patch
 CLEARANCE = 9.0  # metres between a tree and the road's edge
-REACH = 180.0  # no trees farther than this from the centre line
+REACH = 170.0  # no trees farther than this from the centre line
 CONIFER = np.array([(0.13, 0.32, 0.16), (0.10, 0.27, 0.14), (0.16, 0.36, 0.15)])
 BROADLEAF = np.array([(0.24, 0.45, 0.16), (0.30, 0.50, 0.18), (0.20, 0.40, 0.13)])
-TRUNK = (0.36, 0.25, 0.16)
+TRUNK = np.array([0.36, 0.25, 0.16])
 
 
 def _hash(i: np.ndarray, j: np.ndarray, salt: int) -> np.ndarray:
@@ -33,119 +36,145 @@ def tree_sites(cl) -> np.ndarray:
     """(n, 5): x, z, height, kind (0 conifer, 1 broadleaf), shade (0..1) of each tree."""
     plan = cl.position[:, [0, 2]]
     half = 0.5 * cl.width
-    step = max(1, len(plan) // 400)  # the centre line every few metres is close enough
+    step = max(1, len(plan) // 300)  # the centre line every few metres is close enough
     plan, half = plan[::step], half[::step]
     lo = np.floor((plan.min(axis=0) - REACH) / CELL).astype(np.int64)
     hi = np.ceil((plan.max(axis=0) + REACH) / CELL).astype(np.int64)
     i, j = np.meshgrid(np.arange(lo[0], hi[0]), np.arange(lo[1], hi[1]), indexing="ij")
     i, j = i.ravel(), j.ravel()
+    sel = _hash(i, j, 3) < 0.6  # not every cell: clumps and clearings
+    i, j = i[sel], j[sel]
     xz = np.column_stack(((i + 0.15 + 0.7 * _hash(i, j, 1)) * CELL,
                           (j + 0.15 + 0.7 * _hash(i, j, 2)) * CELL))  # fmt: skip
     keep = np.zeros(len(xz), dtype=bool)
-    for b in range(0, len(xz), 256):  # blocks: candidates x centre-line samples at once
-        d = np.linalg.norm(xz[b : b + 256, None] - plan[None], axis=2)
-        clear = np.all(d > half[None] + CLEARANCE, axis=1)
-        keep[b : b + 256] = clear & (d.min(axis=1) < REACH)
-    keep &= _hash(i, j, 3) < 0.55  # not every cell: clumps and clearings
+    for b in range(0, len(xz), 512):  # blocks: candidates x centre-line samples at once
+        d2 = ((xz[b : b + 512, None] - plan[None]) ** 2).sum(axis=2)
+        clear = np.all(d2 > (half[None] + CLEARANCE) ** 2, axis=1)
+        keep[b : b + 512] = clear & (d2.min(axis=1) < REACH**2)
     i, j, xz = i[keep], j[keep], xz[keep]
     height = 7.0 + 7.0 * _hash(i, j, 4)
     kind = (_hash(i, j, 5) < 0.4).astype(float)
     return np.column_stack((xz, height, kind, _hash(i, j, 6)))
 
 
-def _cone(center, radius, bottom, top, sides):
-    """Side triangles of a cone (or a frustum with a zero top radius), outward wound."""
-    a = np.linspace(0.0, 2.0 * np.pi, sides, endpoint=False)
-    ring = np.stack((np.cos(a), np.zeros(sides), np.sin(a)), -1) * radius + center
-    ring[:, 1] = bottom
-    apex = np.array([center[0], top, center[2]])
-    tris = []
-    for k in range(sides):
-        tris.append((ring[k], apex, ring[(k + 1) % sides]))
-    return tris
+def _cone(radius: float, bottom: float, top: float, sides: int, twist: float = 0.0):
+    a = np.linspace(0.0, 2.0 * np.pi, sides, endpoint=False) + twist
+    ring = np.stack((np.cos(a) * radius, np.full(sides, bottom), np.sin(a) * radius), -1)
+    apex = np.array([0.0, top, 0.0])
+    return [(ring[k], apex, ring[(k + 1) % sides]) for k in range(sides)]
 
 
-def _conifer(x, z, y, h):
-    c = np.array([x, y, z])
-    tris = _cone(c, 0.35, y, y + h * 0.35, 4)
-    tris += _cone(c, h * 0.28, y + h * 0.2, y + h * 0.75, 7)
-    tris += _cone(c, h * 0.2, y + h * 0.5, y + h, 7)
-    return tris[:4], tris[4:]
-
-
-def _broadleaf(x, z, y, h):
-    c = np.array([x, y, z])
-    trunk = _cone(c, 0.4, y, y + h * 0.55, 4)
-    r = h * 0.33
-    mid = y + h * 0.62
-    # An octahedron stretched up, with its equator twisted for a less regular outline.
+def _templates() -> list[tuple[np.ndarray, np.ndarray]]:
+    """Triangles (T, 3, 3) of a 1 m tall tree and whether each is trunk, per kind."""
+    conifer_trunk = _cone(0.03, 0.0, 0.35, 3)
+    conifer = _cone(0.28, 0.2, 0.75, 6) + _cone(0.2, 0.5, 1.0, 6, 0.5)
+    r, mid = 0.33, 0.62
     a = np.linspace(0.0, 2.0 * np.pi, 6, endpoint=False)
-    eq = np.stack((np.cos(a) * r + x, np.full(6, mid), np.sin(a) * r + z), -1)
-    top, bottom = np.array([x, mid + r * 1.2, z]), np.array([x, mid - r * 0.8, z])
-    crown = []
-    for k in range(6):
-        crown.append((eq[k], top, eq[(k + 1) % 6]))
-        crown.append((eq[(k + 1) % 6], bottom, eq[k]))
-    return trunk[:4], crown
+    eq = np.stack((np.cos(a) * r, np.full(6, mid), np.sin(a) * r), -1)
+    top, bottom = np.array([0.0, mid + r * 1.2, 0.0]), np.array([0.0, mid - r * 0.8, 0.0])
+    crown = [t for k in range(6) for t in ((eq[k], top, eq[(k + 1) % 6]),
+                                           (eq[(k + 1) % 6], bottom, eq[k]))]  # fmt: skip
+    broad_trunk = _cone(0.035, 0.0, 0.55, 3)
+    out = []
+    for trunk, leaves in ((conifer_trunk, conifer), (broad_trunk, crown)):
+        tris = np.array(trunk + leaves, dtype=np.float64)
+        # Wind outward: away from the tree's vertical axis.
+        n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+        c = tris.mean(axis=1)
+        c[:, 1] = 0.0
+        flip = np.einsum("ij,ij->i", n, c) < 0
+        tris[flip] = tris[flip][:, ::-1]
+        out.append((tris, np.arange(len(tris)) < len(trunk)))
+    return out
+
+
+TEMPLATES = _templates()
 
 
 def scenery_vertices(sites: np.ndarray, ground_y: float) -> np.ndarray:
-    groups: list[tuple[list, tuple]] = []
-    for x, z, h, kind, shade in sites:
-        trunk, crown = (_broadleaf if kind else _conifer)(x, z, ground_y, h)
-        palette = BROADLEAF if kind else CONIFER
-        color = palette[int(shade * len(palette)) % len(palette)] * (0.85 + 0.3 * shade)
-        groups.append((trunk, TRUNK))
-        groups.append((crown, tuple(color)))
-    if not groups:
+    """Flat-shaded triangles of all trees, in the order of `sites`."""
+    parts = []
+    for kind, palette in ((0, CONIFER), (1, BROADLEAF)):
+        s = sites[sites[:, 3] == kind]
+        if not len(s):
+            continue
+        tris, is_trunk = TEMPLATES[kind]
+        pos = tris[None] * s[:, 2, None, None, None]  # uniform scale: normals keep direction
+        pos[..., 0] += s[:, 0, None, None]
+        pos[..., 1] += ground_y - 0.05
+        pos[..., 2] += s[:, 1, None, None]
+        leaf = palette[(s[:, 4] * len(palette)).astype(int) % len(palette)]
+        leaf = leaf * (0.85 + 0.3 * s[:, 4, None])
+        color = np.where(is_trunk[None, :, None], TRUNK, leaf[:, None, :])
+        parts.append((s, pos, color))
+    if not parts:
         return np.zeros(0, dtype=VERTEX)
-    tris = np.array([t for g, _ in groups for t in g], dtype=np.float64)
-    colors = np.concatenate([np.tile(c, (len(g), 1)) for g, c in groups])
-    n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
-    center = tris.mean(axis=1)
-    axis = np.zeros_like(center)
-    axis[:, [0, 2]] = center[:, [0, 2]]
-    # Wind outward: away from the tree's vertical axis (the trunk is at the site's x, z).
-    site_xz = np.repeat(np.array([s[:2] for s in sites for _ in (0, 1)]),
-                        [len(g) for g, _ in groups], axis=0)  # fmt: skip
-    out = center.copy()
-    out[:, 0] -= site_xz[:, 0]
-    out[:, 2] -= site_xz[:, 1]
-    out[:, 1] = 0.0
-    flip = np.einsum("ij,ij->i", n, out) < 0
-    tris[flip] = tris[flip][:, ::-1]
-    n[flip] = -n[flip]
+    order = np.argsort(np.concatenate([p[0][:, 5] for p in parts]), kind="stable")
+    pos = np.concatenate([p[1] for p in parts])[order].reshape(-1, 3, 3)
+    color = np.concatenate([p[2] for p in parts])[order].reshape(-1, 3)
+    n = np.cross(pos[:, 1] - pos[:, 0], pos[:, 2] - pos[:, 0])
     n /= np.maximum(np.linalg.norm(n, axis=1), 1e-12)[:, None]
-    v = np.empty(len(tris) * 3, dtype=VERTEX)
-    v["pos"] = tris.reshape(-1, 3)
+    v = np.empty(len(pos) * 3, dtype=VERTEX)
+    v["pos"] = pos.reshape(-1, 3)
     v["normal"] = np.repeat(n, 3, axis=0)
-    v["color"][:, :3] = np.repeat(np.round(np.clip(colors, 0, 1) * 255).astype(np.uint8), 3, 0)
+    v["color"][:, :3] = np.repeat(np.round(np.clip(color, 0, 1) * 255).astype(np.uint8), 3, 0)
     v["color"][:, 3] = 255
     return v
 
 
 class SceneryRenderer:
-    """All trees in one vertex buffer and one draw call: a few thousand flat triangles with
-    per-vertex light cost less to draw whole than to cull in pieces."""
-
     def __init__(self):
         self.program = Program("scenery")
         self.gpu = GpuMesh(np.zeros(0, dtype=VERTEX))
         self.count = 0
+        self._first = self._count = np.zeros(0, dtype=np.int64)
+        self._center = np.zeros((0, 3))
+        self._radius = np.zeros(0)
 
     def update(self, cl, ground_y: float) -> None:
         sites = tree_sites(cl)
         self.count = len(sites)
-        self.gpu.upload(scenery_vertices(sites, ground_y))
+        if not len(sites):
+            self.gpu.upload(np.zeros(0, dtype=VERTEX))
+            self._first = self._count = np.zeros(0, dtype=np.int64)
+            return
+        patch = np.floor(sites[:, :2] / PATCH).astype(np.int64)
+        key = patch[:, 0] * 1_000_003 + patch[:, 1]
+        order = np.argsort(key, kind="stable")
+        sites, key = sites[order], key[order]
+        sites = np.column_stack((sites, np.arange(len(sites))))  # column 5: draw order
+        verts = scenery_vertices(sites, ground_y)
+        self.gpu.upload(verts)
+        per_tree = np.where(sites[:, 3] == 0, len(TEMPLATES[0][0]), len(TEMPLATES[1][0])) * 3
+        starts = np.concatenate(([0], np.cumsum(per_tree)))
+        bounds = np.flatnonzero(np.diff(key)) + 1
+        first_tree = np.concatenate(([0], bounds))
+        last_tree = np.concatenate((bounds, [len(sites)]))
+        self._first = starts[first_tree]
+        self._count = starts[last_tree] - self._first
+        pos = verts["pos"].astype(np.float64)
+        lo = np.minimum.reduceat(pos, self._first, axis=0)
+        hi = np.maximum.reduceat(pos, self._first, axis=0)
+        self._center = 0.5 * (lo + hi)
+        self._radius = 0.5 * np.linalg.norm(hi - lo, axis=1)
 
-    def draw(self) -> None:
-        if not self.gpu.vertex_count:
+    def draw(self, planes, eye, far: float) -> None:
+        if not len(self._first):
+            return
+        dist = np.linalg.norm(self._center - np.asarray(eye), axis=1) - self._radius
+        # Beyond half the haze distance a tree is a few hazy pixels: not worth its vertices.
+        vis = mat.spheres_in_frustum(planes, self._center, self._radius) & (dist < far * 0.5)
+        idx = np.flatnonzero(vis)
+        if not len(idx):
             return
         self.program.use()
         self.gpu.bind()
-        self.gpu.draw()
+        brk = np.flatnonzero(np.diff(idx) != 1) + 1  # neighbouring patches: one draw call
+        for run in np.split(idx, brk):
+            first = int(self._first[run[0]])
+            end = int(self._first[run[-1]] + self._count[run[-1]])
+            self.gpu.draw(first=first, count=end - first)
 
     def delete(self) -> None:
         self.gpu.delete()
         self.program.delete()
-

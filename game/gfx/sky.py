@@ -14,8 +14,8 @@ from .gl import GL
 from .shaders import Program
 
 # Latitudes (degrees), dense around the horizon where the gradient changes fastest.
-LATITUDES = (-90, -40, -15, -5, -1.5, 0, 1.5, 4, 8, 14, 22, 32, 45, 60, 75, 90)
-SECTORS = 48
+LATITUDES = (-90, -30, -8, -1.5, 0, 1.5, 5, 11, 20, 32, 50, 70, 90)
+SECTORS = 32
 SUN_SIZE = 0.1  # half size of the sun quad (about 6 degrees across)
 
 

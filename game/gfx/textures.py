@@ -119,7 +119,7 @@ def grass_image(size: int = 256, seed: int = 3) -> np.ndarray:
     mow = ((i + j) % 2).astype(float)
     noise = fractal_noise(rng, size, 4, 6)
     blades = rng.random((size, size))
-    g = 0.82 + 0.08 * mow + 0.25 * (noise - 0.5) + 0.06 * (blades - 0.5)
+    g = 0.84 + 0.045 * mow + 0.25 * (noise - 0.5) + 0.06 * (blades - 0.5)
     rgb = g[..., None] * np.array([0.30, 0.50, 0.20])
     return _rgba(rgb)
 

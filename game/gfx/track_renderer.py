@@ -63,8 +63,7 @@ class TrackRenderer:
 
     # --- uploads ------------------------------------------------------------------------------
     def update(self, geom, changed: Iterable[int] | None = None) -> None:
-        """Upload the changed segments (None: all); others keep their buffers. The pillars,
-        which depend on the whole track, are rebuilt."""
+        """Upload the changed segments (None: all); others keep their buffers."""
         n = len(geom.segments)
         todo = set(range(n)) if changed is None else {k for k in changed if 0 <= k < n}
         for seg in self.segments[n:]:
@@ -80,6 +79,9 @@ class TrackRenderer:
         self._chunks_of(geom)
         self.ground_y = self.min_y - GROUND_SINK
         self.centerline = geom.centerline()
+
+    def update_pillars(self) -> None:
+        """Rebuild the pillars for the track last uploaded (they depend on all of it)."""
         sites = pillar_sites(self.centerline, self.ground_y)
         *attribs, tris = pillar_mesh(sites, self.ground_y)
         self.pillars.upload(track_vertices(*attribs), tris)
