@@ -77,8 +77,17 @@ def test_install_desktop_writes_a_valid_entry_and_uninstall_removes_it(tmp_path)
     icon = tmp_path / "icons" / "hicolor" / "256x256" / "apps" / "gforce.png"
     assert entry.exists() and icon.read_bytes().startswith(b"\x89PNG")
     exec_line = next(line for line in entry.read_text().splitlines() if line.startswith("Exec="))
-    program = exec_line[5:].split()[0]
-    assert Path(program).exists()
+    command = exec_line[5:].split()
+    assert Path(command[0]).exists()
+    # the menu entry's command starts the game (here headless, for a few frames)
+    started = subprocess.run(
+        [*command, "play", str(ROOT / "tracks" / "default.trk"), "--offscreen", "--frames", "3"],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+        env=dict(os.environ, SDL_VIDEODRIVER="offscreen", PYOPENGL_PLATFORM="egl",
+                 SDL_AUDIODRIVER="dummy", GFORCE_DATA_DIR=str(tmp_path / "data"),
+                 PYTHONPATH=str(ROOT)),
+    )  # fmt: skip
+    assert started.returncode == 0, started.stderr
     validator = shutil.which("desktop-file-validate")
     if validator is None and not os.environ.get("CI"):
         pytest.skip("desktop-file-validate is not installed here (CI installs it)")
