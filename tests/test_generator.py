@@ -300,3 +300,32 @@ def test_every_sample_has_a_ring_of_the_profile():
     geom = TrackGeometry(loop_track())
     for g in geom.segments:
         assert g.rings.shape == (len(g.samples.t), RING, 3)
+
+
+@given(any_tracks, st.data())
+@SETTINGS
+def test_structural_rebuild_reuses_segments_and_equals_a_fresh_build(tr, data):
+    """Adding and removing whole segments keeps the untouched ones and matches a new build."""
+    geom = TrackGeometry(tr)
+    kept = list(geom.segments)
+    if not tr.closed:  # extend the open end straight ahead by one more segment
+        last = tr.points[tr.segments[-1][-1]]
+        prev = np.array(tr.points[tr.segments[-1][-2]].pos)
+        d = np.array(last.pos) - prev
+        d /= np.linalg.norm(d)
+        tr.points.append(TrackPoint(tuple(np.array(last.pos) + 30 * d), last.roll, last.width))
+        tr.segments.append([tr.segments[-1][-1], len(tr.points) - 1])
+    else:  # open the circuit: the closing segment goes
+        seg = tr.segments.pop()
+        for i in sorted(set(seg[1:-1]), reverse=True):
+            del tr.points[i]
+        tr.closed = False
+        tr.checkpoints = [c for c in tr.checkpoints if c < len(tr.points)]
+    changed = geom.rebuild(None)
+    fresh = TrackGeometry(tr)
+    assert np.array_equal(geom.mesh().positions, fresh.mesh().positions)
+    assert np.array_equal(geom.centerline().up, fresh.centerline().up)
+    reused = sum(a is b for a, b in zip(kept, geom.segments, strict=False))
+    assert reused >= len(geom.segments) - 2 - len(changed)
+    for k, g in enumerate(geom.segments):
+        assert all(c.segment == k for c in g.chunks)

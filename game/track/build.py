@@ -32,6 +32,8 @@ class SegmentGeometry:
     rings: np.ndarray | None = None  # (n, RING, 3) float64
     chunks: list[Chunk] | None = None
     s_start: float = 0.0
+    key: bytes = b""  # the exact control values it was built from (reused after structure edits)
+    caps: tuple[bool, bool] = (False, False)  # end caps in its mesh: (start, end)
 
 
 @dataclass
@@ -122,9 +124,11 @@ class TrackGeometry:
         return Mesh.concatenate(meshes)
 
     # --- stages -----------------------------------------------------------------------------
-    def _sample(self, k: int) -> SegmentGeometry:
-        samples = sample_segment(self.track.segment_controls(k), f"segments[{k}]")
-        return SegmentGeometry(samples, samples.tangent[0].copy(), samples.tangent[-1].copy())
+    def _sample(self, k: int, ctrl: np.ndarray | None = None) -> SegmentGeometry:
+        ctrl = self.track.segment_controls(k) if ctrl is None else ctrl
+        samples = sample_segment(ctrl, f"segments[{k}]")
+        return SegmentGeometry(samples, samples.tangent[0].copy(), samples.tangent[-1].copy(),
+                               key=ctrl.tobytes())  # fmt: skip
 
     def _joint_pair(self, j: int) -> tuple[int, int] | None:
         """(segment before, segment after) joint j, or None at an open end."""
@@ -138,8 +142,14 @@ class TrackGeometry:
     def _fix_joint(self, j: int) -> set[int]:
         """Give both sides of joint j one tangent; return segments whose end tangent changed."""
         pair = self._joint_pair(j)
-        if pair is None:
-            return set()
+        if pair is None:  # an open end keeps the segment's own tangent (it may have been a joint)
+            k = 0 if j <= 0 else len(self.segments) - 1
+            g = self.segments[k]
+            end, raw = (0, g.raw_start) if j <= 0 else (-1, g.raw_end)
+            if np.array_equal(g.samples.tangent[end], raw):
+                return set()
+            g.samples.tangent[end] = raw
+            return {k}
         a, b = self.segments[pair[0]], self.segments[pair[1]]
         t = a.raw_end + b.raw_start
         t /= np.linalg.norm(t)
@@ -254,21 +264,43 @@ class TrackGeometry:
         return changed
 
     def _build_all(self) -> set[int]:
+        """Everything, after a structural edit: segments whose control values did not change
+        keep their samples, and keep their mesh and chunks when their frames did not change,
+        so inserting or deleting a segment costs about what an edit of one segment costs."""
         n = len(self.track.segments)
         if n == 0:
             raise TrackError("segments: a track needs at least one segment")
-        self.segments = [self._sample(k) for k in range(n)]
+        spare: dict[bytes, list[SegmentGeometry]] = {}
+        for g in self.segments:
+            spare.setdefault(g.key, []).append(g)
+        fresh: set[int] = set()
+        segments = []
+        for k in range(n):
+            ctrl = self.track.segment_controls(k)
+            pool = spare.get(ctrl.tobytes())
+            if pool:
+                segments.append(pool.pop())
+            else:
+                segments.append(self._sample(k, ctrl))
+                fresh.add(k)
+        self.segments = segments
         for j in range(n + 1):
-            self._fix_joint(j)
-        return self._solve_all(set(range(n)))
+            fresh |= self._fix_joint(j)
+        for k, g in enumerate(self.segments):
+            if g.caps != self._caps(k):
+                fresh.add(k)
+            for c in g.chunks or ():
+                c.segment = k
+        return self._solve_all(fresh)
+
+    def _caps(self, k: int) -> tuple[bool, bool]:
+        return (not self.closed and k == 0, not self.closed and k == len(self.segments) - 1)
 
     def _sweep(self, k: int) -> None:
         g = self.segments[k]
         sm = g.samples
-        n = len(self.segments)
-        cap_start = not self.closed and k == 0
-        cap_end = not self.closed and k == n - 1
-        g.mesh, g.rings = sweep(sm.position, g.right, g.up, sm.width, sm.s, cap_start, cap_end)
+        g.caps = self._caps(k)
+        g.mesh, g.rings = sweep(sm.position, g.right, g.up, sm.width, sm.s, *g.caps)
         g.chunks = make_chunks(k, g.rings, sm.s, sm.width)
 
     def _update_offsets(self) -> None:
