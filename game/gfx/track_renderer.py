@@ -47,6 +47,7 @@ class _Segment:
     tail_count: int
     min_y: float  # lowest road surface vertex
     uploads: int = 1
+    mesh: object = None  # the geometry's mesh now in the buffers (kept: identity is the key)
 
 
 class TrackRenderer:
@@ -63,18 +64,24 @@ class TrackRenderer:
 
     # --- uploads ------------------------------------------------------------------------------
     def update(self, geom, changed: Iterable[int] | None = None) -> None:
-        """Upload the changed segments (None: all); others keep their buffers."""
+        """Upload the changed segments; None: a structural change, where the buffers of meshes
+        the geometry kept (TrackGeometry reuses unchanged segments) are kept too."""
         n = len(geom.segments)
-        todo = set(range(n)) if changed is None else {k for k in changed if 0 <= k < n}
-        for seg in self.segments[n:]:
-            seg.gpu.delete()
-        del self.segments[n:]
-        for k, g in enumerate(geom.segments):
-            if k >= len(self.segments):
-                self.segments.append(self._new_segment(g))
-            elif k in todo:
-                self._upload(self.segments[k], g)
-            self.segments[k].s_start = float(g.s_start)
+        if changed is None:
+            kept = {id(seg.mesh): seg for seg in self.segments}
+            segments = []
+            for g in geom.segments:
+                seg = kept.pop(id(g.mesh), None)
+                segments.append(seg if seg is not None else self._new_segment(g))
+            for seg in kept.values():
+                seg.gpu.delete()
+            self.segments = segments
+        else:
+            for k in sorted(changed):
+                if 0 <= k < n and k < len(self.segments):
+                    self._upload(self.segments[k], g=geom.segments[k])
+        for seg, g in zip(self.segments, geom.segments, strict=True):
+            seg.s_start = float(g.s_start)
         self.length = float(geom.length)
         self._chunks_of(geom)
         self.ground_y = self.min_y - GROUND_SINK
@@ -88,13 +95,14 @@ class TrackRenderer:
 
     def _new_segment(self, g) -> _Segment:
         gpu = GpuMesh(segment_vertices(g.mesh), g.mesh.indices)
-        seg = _Segment(gpu, float(g.s_start), 0, 0, 0.0)
+        seg = _Segment(gpu, float(g.s_start), 0, 0, 0.0, mesh=g.mesh)
         self._tail(seg, g)
         return seg
 
     def _upload(self, seg: _Segment, g) -> None:
         seg.gpu.upload(segment_vertices(g.mesh), g.mesh.indices)
         seg.uploads += 1
+        seg.mesh = g.mesh
         self._tail(seg, g)
 
     @staticmethod
