@@ -31,6 +31,15 @@ def derivative(ctrl: np.ndarray, t: np.ndarray) -> np.ndarray:
     return n * (bernstein(n - 1, t) @ np.diff(ctrl, axis=0))
 
 
+def _difference(points: int) -> np.ndarray:
+    """(points-1, points) matrix D with D @ P = diff(P): derivatives as matrices on P."""
+    d = np.zeros((points - 1, points))
+    i = np.arange(points - 1)
+    d[i, i] = -1.0
+    d[i, i + 1] = 1.0
+    return d
+
+
 @lru_cache(maxsize=256)
 def fine_basis(order: int, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """t grid and the bases of value, first and second derivative on it, cached per order.
@@ -42,15 +51,10 @@ def fine_basis(order: int, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     n = order - 1
     b0 = bernstein(n, t)
     # d/dt of the curve = n * B_{n-1} @ diff(P); write it as a matrix on P directly.
-    d1 = np.zeros((n, order))
-    d1[np.arange(n), np.arange(n)] = -1.0
-    d1[np.arange(n), np.arange(1, n + 1)] = 1.0
+    d1 = _difference(order)
     b1 = n * bernstein(n - 1, t) @ d1
     if n >= 2:
-        d2 = np.zeros((n - 1, n))
-        d2[np.arange(n - 1), np.arange(n - 1)] = -1.0
-        d2[np.arange(n - 1), np.arange(1, n)] = 1.0
-        b2 = n * (n - 1) * bernstein(n - 2, t) @ d2 @ d1
+        b2 = n * (n - 1) * bernstein(n - 2, t) @ _difference(n) @ d1
     else:
         b2 = np.zeros((count, order))
     for arr in (t, b0, b1, b2):
@@ -71,10 +75,7 @@ def lattice_basis(order: int) -> tuple[np.ndarray, np.ndarray]:
     t = np.arange(LATTICE + 1) / LATTICE
     n = order - 1
     b0 = bernstein(n, t)
-    d1 = np.zeros((n, order))
-    d1[np.arange(n), np.arange(n)] = -1.0
-    d1[np.arange(n), np.arange(1, n + 1)] = 1.0
-    b1 = n * bernstein(n - 1, t) @ d1
+    b1 = n * bernstein(n - 1, t) @ _difference(order)
     b0.setflags(write=False)
     b1.setflags(write=False)
     return b0, b1
