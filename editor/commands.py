@@ -21,8 +21,10 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from editor.continuity import MIN_HANDLE, Joints, Pos, Unsmooth, resolve_moves, unit
+from editor.continuity import MIN_HANDLE, Joints, Pos, Unsmooth, bend_deg, resolve_moves, unit
 from game.track.model import (
+    G1_TOLERANCE_DEG,
+    MAX_COORD,
     MAX_ORDER,
     MAX_WIDTH,
     MIN_ORDER,
@@ -44,6 +46,46 @@ def check(track: Track) -> None:
         validate(track)
     except TrackError as err:
         raise EditRefused(str(err)) from None
+
+
+def check_points(track: Track, changed: Iterable[int]) -> None:
+    """check() for an edit that changed only the values of some points of a valid track.
+
+    A drag sends an edit every frame, so this first looks where such an edit can break the
+    track: the changed points' own values, the segments they are in (zero length) and the
+    joints of those segments (G1). When all of that is plainly fine the track is valid (the
+    rest did not change); otherwise the full validate() decides, with its message.
+    """
+    if not _plainly_valid(track, set(changed)):
+        check(track)
+
+
+def _plainly_valid(track: Track, changed: set[int]) -> bool:
+    for i in changed:
+        p = track.points[i]
+        if not all(type(c) is float and -MAX_COORD <= c <= MAX_COORD for c in p.pos):
+            return False
+        if not (math.isfinite(p.roll) and MIN_WIDTH <= p.width <= MAX_WIDTH):
+            return False
+    segs, n = track.segments, len(track.segments)
+    touched = [k for k, seg in enumerate(segs) if not changed.isdisjoint(seg)]
+    pos = [p.pos for p in track.points]
+    joints = set()
+    for k in touched:
+        first = pos[segs[k][0]]
+        if all(pos[i] == first for i in segs[k]):
+            return False
+        joints.update((k, k + 1))  # joint k joins segments k-1 and k
+    for k in joints:
+        if not track.closed and not 0 < k < n:
+            continue  # an open end
+        before, after = segs[(k - 1) % n], segs[k % n]
+        p = pos[after[0]]
+        a = next(pos[i] for i in reversed(before) if pos[i] != p)
+        b = next(pos[i] for i in after if pos[i] != p)
+        if bend_deg(np.subtract(p, a), np.subtract(b, p)) > G1_TOLERANCE_DEG * 0.999:
+            return False
+    return True
 
 
 class Command(ABC):
@@ -113,7 +155,7 @@ def _refuse_if(message: str | None) -> None:
 
 
 # --- point values: position, roll, width ------------------------------------------------------
-class _PointValues(Command):
+class PointValues(Command):
     """Sets one attribute of some points; keeps (old, new) per point so that drags merge."""
 
     attr = ""
@@ -129,7 +171,7 @@ class _PointValues(Command):
         _refuse_if(self._refusal)
         self._put(track, 1)
         try:
-            check(track)
+            check_points(track, self.changes)
         except EditRefused:
             self._put(track, 0)
             raise
@@ -149,18 +191,26 @@ class _PointValues(Command):
             return False
         if other.merge_id != self.merge_id:
             return False
-        assert isinstance(other, _PointValues)
+        assert isinstance(other, PointValues)
         for i, (old, new) in other.changes.items():
             first = self.changes[i][0] if i in self.changes else old
             self.changes[i] = (first, new)
         return True
+
+    def retract(self, track: Track, values: Mapping[int, object]) -> None:
+        """Take back the latest part of a merged edit: point i goes back to values[i], a value
+        it had during this edit, and the edit now ends there."""
+        for i, value in values.items():
+            setattr(track.points[i], self.attr, value)
+            if i in self.changes:
+                self.changes[i] = (self.changes[i][0], value)
 
     @property
     def obsolete(self) -> bool:
         return all(old == new for old, new in self.changes.values())
 
 
-class MovePoints(_PointValues):
+class MovePoints(PointValues):
     """Moves points (index -> new position) with the G1 adjustments, worked out right here."""
 
     attr = "pos"
@@ -181,7 +231,7 @@ class MovePoints(_PointValues):
         super().__init__(changes, merge_id, refusal)
 
 
-class SetRoll(_PointValues):
+class SetRoll(PointValues):
     attr = "roll"
     text = "Roll"
 
@@ -193,7 +243,7 @@ class SetRoll(_PointValues):
         super().__init__(changes, merge_id, refusal)
 
 
-class SetWidth(_PointValues):
+class SetWidth(PointValues):
     attr = "width"
     text = "Width"
 
@@ -338,6 +388,7 @@ class _Structural(Command):
 
     def __init__(self) -> None:
         self._log: _Log | None = None
+        self._dirty: set[int] | None = None
 
     @abstractmethod
     def _edit(self, track: Track, log: _Log) -> None:
@@ -348,6 +399,7 @@ class _Structural(Command):
             self._log.replay(track)
             return
         log = _Log()
+        before = _segment_values(track)
         try:
             self._edit(track, log)
             check(track)
@@ -355,13 +407,31 @@ class _Structural(Command):
             log.rollback(track)
             raise
         self._log = log
+        self._dirty = _changed_segments(before, _segment_values(track))
 
     def undo(self, track: Track) -> None:
         if self._log is not None:
             self._log.rollback(track)
 
     def dirty(self, track: Track) -> set[int] | None:
+        """The segments whose control values differ before and after (the same both ways);
+        None when segments came or went or the loop opened or closed."""
+        return None if self._dirty is None else set(self._dirty)
+
+
+def _segment_values(track: Track) -> tuple[bool, list[tuple]]:
+    """What the geometry of each segment is made from: its points' values, in curve order
+    (indices renumbered by an insert or a delete do not matter)."""
+    pts = track.points
+    values = [(p.pos, p.roll, p.width) for p in pts]
+    return track.closed, [tuple(values[i] for i in seg) for seg in track.segments]
+
+
+def _changed_segments(before: tuple[bool, list], after: tuple[bool, list]) -> set[int] | None:
+    (closed0, segs0), (closed1, segs1) = before, after
+    if closed0 != closed1 or len(segs0) != len(segs1):
         return None
+    return {k for k, (a, b) in enumerate(zip(segs0, segs1, strict=True)) if a != b}
 
 
 def _direction_in(track: Track, seg: list[int]) -> np.ndarray:

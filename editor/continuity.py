@@ -84,10 +84,16 @@ class Joints:
         return own + self.handle_of.get(i, [])
 
 
-def bend_deg(incoming: np.ndarray, outgoing: np.ndarray) -> float:
-    """Angle between the direction into a joint and the direction out of it."""
-    cross = np.linalg.norm(np.cross(incoming, outgoing))
-    return float(np.degrees(np.arctan2(cross, np.dot(incoming, outgoing))))
+def bend_deg(incoming: Sequence[float], outgoing: Sequence[float]) -> float:
+    """Angle between the direction into a joint and the direction out of it (plain floats:
+    for one pair of 3-vectors this is many times quicker than numpy, and a drag asks often)."""
+    ax, ay, az = (float(c) for c in incoming)
+    bx, by, bz = (float(c) for c in outgoing)
+    sa = max(abs(ax), abs(ay), abs(az)) or 1.0  # scaled first: tiny vectors do not underflow
+    sb = max(abs(bx), abs(by), abs(bz)) or 1.0
+    ax, ay, az, bx, by, bz = ax / sa, ay / sa, az / sa, bx / sb, by / sb, bz / sb
+    cross = math.hypot(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
+    return math.degrees(math.atan2(cross, ax * bx + ay * by + az * bz))
 
 
 def unit(v: np.ndarray) -> np.ndarray:

@@ -99,6 +99,27 @@ class CommandStack:
         """The step undo would take back (None at the bottom)."""
         return self._commands[self._index - 1] if self._index else None
 
+    def latest(self) -> Command | None:
+        """The command the next push would merge with: the last one in the open macro, or
+        the top step."""
+        if self._macros:
+            children = self._macros[-1].children
+            return children[-1] if children else None
+        return self.top()
+
+    def drop_latest_if_obsolete(self) -> None:
+        """After a correction of the latest command: forget it if it now changes nothing."""
+        cmd = self.latest()
+        if cmd is None or not cmd.obsolete:
+            return
+        if self._macros:
+            self._macros[-1].children.pop()
+        else:
+            self._commands.pop(self._index - 1)
+            self._index -= 1
+            if self._clean > self._index:
+                self._clean = -1
+
     def distance_to(self, cmd: Command | None) -> int | None:
         """Redos (positive) or undos (negative) that make `cmd` the top step; None when the
         history no longer holds it."""

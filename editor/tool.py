@@ -303,11 +303,13 @@ class EditorTool:
             self._step_selection(1)
         elif k == "home":
             self.frame_all()
-        elif k == "f":
+        elif k == "f" and self.selected is not None:
             self.focus_selected()
-        elif k in ("delete", "backspace") and self.selected is not None:
+        elif k in ("delete", "backspace", "c", "f") + tuple(HELD_KEYS) and self.selected is None:
+            self.session.status.show("click a point first (or [ ] to step through them)", 3.0)
+        elif k in ("delete", "backspace"):
             return [Action(command=DeletePoint(self.selected))]
-        elif k == "c" and self.selected is not None:
+        elif k == "c":
             return [Action(command=ToggleCheckpoint(self.selected))]
         elif k == "l":
             return [Action(command=ToggleClosed())]

@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from editor.commands import Command, EditRefused, ReplaceTrack
+from editor.commands import Command, EditRefused, PointValues, ReplaceTrack
 from editor.stack import CommandStack
 
 from . import resources
@@ -36,6 +36,18 @@ def sanitize_name(name: str) -> str:
     stem = _NAME_OK.sub("_", stem).strip(" .")
     stem = stem[:64].strip(" .")
     return stem
+
+
+def short_reason(err: Exception) -> str:
+    """The gist of a generator's refusal, for the status line: its first clause, without
+    the place when that is the whole track."""
+    text = str(err).strip()
+    if text.startswith("track: "):
+        text = text[len("track: ") :]
+    for cut in (";", " ("):
+        if cut in text:
+            text = text[: text.index(cut)]
+    return text if len(text) <= 90 else text[:89] + "…"
 
 
 def new_track() -> Track:
@@ -85,7 +97,10 @@ class Session:
         """The geometry matches the track: remember the step it was built for, so that an
         edit the generator refuses is taken back to exactly here."""
         self._built_top = self.stack.top()
+        self._built_latest = self.stack.latest()
         self._merged_since_build = False
+        # (attribute, point) -> its value when last built, while only point values changed
+        self._built_values: dict[tuple[str, int], object] | None = {}
 
     # --- opening ----------------------------------------------------------------------------
     @classmethod
@@ -114,14 +129,19 @@ class Session:
     # --- editing ----------------------------------------------------------------------------
     def apply(self, command: Command) -> bool:
         """Run a command through the undo stack; False (and a status message) if refused."""
-        top = self.stack.top()
+        latest = self.stack.latest()
         try:
             touched = self.stack.push(command, self.track)
         except EditRefused as refusal:
             self.status.show(str(refusal))
             return False
-        if not self.stack.in_macro() and self.stack.top() is top and not command.obsolete:
-            self._merged_since_build = True  # a drag went on: the step built last grew
+        if self.stack.latest() is latest and not command.obsolete:
+            self._merged_since_build = True  # a drag went on: the command built last grew
+        if isinstance(command, PointValues) and self._built_values is not None:
+            for i, (old, _) in command.changes.items():
+                self._built_values.setdefault((command.attr, i), old)
+        else:
+            self._built_values = None
         self._touch(touched)
         return True
 
@@ -161,13 +181,13 @@ class Session:
         if pending is not None and not pending:
             return set()
         try:
-            if pending is None:
-                self.geometry = TrackGeometry(self.track)
+            if pending is None:  # structural: the geometry keeps the segments that stayed
+                self.geometry.rebuild(None)
                 changed = None
             else:
                 changed = self.geometry.rebuild(pending)
         except TrackError as err:  # an edit the generator cannot build: take it back at once
-            self.status.show(f"refused: {err}", 6.0)
+            self.status.show(f"refused: {short_reason(err)}", 6.0)
             self.refusals += 1
             self._take_back()
             self.structure_version += 1
@@ -176,8 +196,19 @@ class Session:
         return changed
 
     def _take_back(self) -> None:
-        """Back to the state last built (every edit since goes), then build that."""
+        """Back to the state last built (every edit since goes), then build that. A drag
+        that went too far stops where it was last built; other edits go back whole."""
         stack, track = self.stack, self.track
+        latest, values = stack.latest(), self._built_values
+        if (values and latest is self._built_latest and isinstance(latest, PointValues)
+                and all(attr == latest.attr for attr, _ in values)):  # fmt: skip
+            latest.retract(track, {i: v for (_, i), v in values.items()})
+            stack.drop_latest_if_obsolete()
+            stack.close_merge()
+            self.geometry = TrackGeometry(track)
+            self.pending = set()
+            self._mark_built()
+            return
         while stack.in_macro():
             stack.abort_macro(track)
         steps = stack.distance_to(self._built_top)

@@ -45,6 +45,7 @@ class InputSystem(esper.Processor):
                 ctx.intents.append(Resize(self.window.size))
             elif t == pygame.WINDOWFOCUSLOST:
                 ctx.held.clear()  # keys released while away would otherwise stick
+                ctx.ctrl = ctx.shift = False
 
     def _mods(self, mod: int) -> None:
         import pygame

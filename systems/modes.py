@@ -149,7 +149,7 @@ class ModeSystem(esper.Processor):
         try:
             result = session.save()
         except TrackError as err:
-            session.status.show(str(err), 8.0)
+            session.status.show(_brief(err, session.path), 8.0)
             return
         if result == "ask-name":
             self.save_as_dialog(then)
@@ -169,14 +169,14 @@ class ModeSystem(esper.Processor):
 
         names = [(p.stem, None) for p in _user_tracks()]
         self.ctx.dialog = Dialog("Save track as", names, selected=-1, text=start,
-                                 on_text=submit, hint="saved in your tracks folder")  # fmt: skip
+                                 on_text=submit, hint="Enter saves, Esc cancels")  # fmt: skip
 
     def _save_as(self, name: str, then, overwrite: bool = False) -> None:
         session, ctx = self.ctx.session, self.ctx
         try:
             result = session.save_as(name, overwrite=overwrite)
         except TrackError as err:
-            session.status.show(str(err), 8.0)
+            session.status.show(_brief(err, session.save_as_target(name)), 8.0)
             ctx.dialog = None
             return
         if result == "bad-name":
@@ -215,7 +215,7 @@ class ModeSystem(esper.Processor):
         try:
             track = load_track(path)
         except TrackError as err:
-            session.status.show(str(err), 8.0)
+            session.status.show(_brief(err, path), 8.0)
             return
         if session.replace(track, Path(path)):
             self._after_replace()
@@ -264,6 +264,12 @@ class ModeSystem(esper.Processor):
             ("Discard it", clear_recovery),
         ], on_cancel=None)  # fmt: skip
         return True
+
+
+def _brief(err: Exception, path: Path | None) -> str:
+    """A file error for the status line: the file's name rather than its whole path."""
+    text = str(err)
+    return text.replace(str(path), Path(path).name) if path is not None else text
 
 
 def _opener(system: ModeSystem, path: Path):

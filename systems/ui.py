@@ -12,9 +12,10 @@ from dataclasses import dataclass, field
 
 import esper
 
-from components.intents import Key, PointerDown, Quit, Resize
+from components.intents import Key, PointerDown, PointerMove, Quit, Resize
 
 Callback = Callable[[], None] | None
+MENU_HALF_WIDTH = 320  # pixels at 720 px height: clicks further aside miss the menu
 
 
 @dataclass
@@ -40,8 +41,41 @@ class Dialog:
         offset = 1 if self.text is not None else 0
         return 0 if self.selected == -1 else self.selected + offset
 
+    def row_at(self, pos, size) -> int | None:
+        """The row drawn under the pointer (the layout of game.gfx.hud's menu panel: rows 50
+        px apart from 100 px below the panel's top, at 720 px of window height)."""
+        w, h = size
+        k = max(0.5, h / 720.0)
+        n = len(self.rows())
+        top = h / 2 - (112 + 50 * n) * k / 2
+        if abs(pos[0] - w / 2) > MENU_HALF_WIDTH * k:
+            return None
+        row = round((pos[1] - top - 100 * k) / (50 * k))
+        inside = abs(pos[1] - (top + (100 + 50 * row) * k)) <= 20 * k
+        return row if 0 <= row < n and inside else None
+
+    def _pointer(self, intent, ctx) -> None:
+        row = self.row_at(intent.pos, ctx.size)
+        if row is None or (self.text is not None and isinstance(intent, PointerMove)):
+            return  # hovering never takes the keyboard away from a text field
+        offset = 1 if self.text is not None else 0
+        self.selected = row - offset  # the text field is row 0, when there is one
+        if isinstance(intent, PointerDown) and intent.button == 1 and self.selected >= 0:
+            self._activate(ctx)
+
+    def _activate(self, ctx) -> None:
+        label, action = self.items[self.selected]
+        if self.text is not None and action is None:
+            self.text = label  # picking a listed track fills the name field
+            self.selected = -1
+            return
+        ctx.dialog = None
+        if action:
+            action()
+
     def handle(self, intent, ctx) -> None:
-        if isinstance(intent, PointerDown):
+        if isinstance(intent, (PointerDown, PointerMove)):
+            self._pointer(intent, ctx)
             return
         if not isinstance(intent, Key):
             return
@@ -60,14 +94,7 @@ class Dialog:
                 if self.on_text:
                     self.on_text(self.text or "")
             elif self.items:
-                label, action = self.items[self.selected]
-                if self.text is not None and action is None:
-                    self.text = label  # picking a listed track fills the name field
-                    self.selected = -1
-                    return
-                ctx.dialog = None
-                if action:
-                    action()
+                self._activate(ctx)
         elif self.selected == -1 and self.text is not None:
             if k == "backspace":
                 self.text = self.text[:-1]

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from editor.commands import (
@@ -284,7 +284,7 @@ def test_insert_point_raises_the_order_and_renumbers():
     track = two_straights_then_cubic()  # checkpoints [1, 2]
     stack = CommandStack()
     cmd = InsertPoint(0)
-    assert stack.push(cmd, track) is None
+    assert stack.push(cmd, track) == {0}  # only the segment it went into changes shape
     assert cmd.new_index == 1
     assert track.segments == [[0, 1, 2], [2, 3], [3, 4, 5, 6]]
     assert track.checkpoints == [2, 3]
@@ -540,7 +540,7 @@ def test_macro_is_one_step():
     stack.end_macro()
     done = track.copy()
     assert len(stack) == 1 and stack.undo_text() == "Insert point"
-    assert stack.undo(track) is None
+    assert stack.undo(track) == {0, 1}  # the segments either side of the moved joint
     assert track == original
     assert stack.redo_text() == "Insert point"
     stack.redo(track)
@@ -560,7 +560,7 @@ def test_empty_and_aborted_macros_add_nothing():
     stack.push(InsertPoint(0), track)
     with pytest.raises(EditRefused):
         stack.push(SetWidth(track, 0, -1.0), track)
-    assert stack.abort_macro(track) is None
+    assert stack.abort_macro(track) == {0}
     assert track == original and len(stack) == 1 and stack.can_redo()
 
 
@@ -791,3 +791,67 @@ def test_random_edits_keep_the_track_valid_and_undo_exactly(track, data):
     while stack.index > final_index:
         stack.undo(track)
     assert track == final
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.one_of(tracks(), any_tracks), st.data())
+def test_the_quick_check_of_point_edits_agrees_with_validate(track, data):
+    """check_points() (every drag frame) accepts exactly what validate() accepts."""
+    from editor.commands import check_points
+    from game.track.model import TrackError
+
+    picked = data.draw(st.sets(st.integers(0, len(track.points) - 1), min_size=1, max_size=3))
+    for i in picked:
+        p = track.points[i]
+        step = data.draw(st.sampled_from([0.0, 1e-9, 0.01, 3.0, 200000.0]))
+        p.pos = tuple(float(c) + step * data.draw(st.sampled_from([-1.0, 1.0])) for c in p.pos)
+        p.width = data.draw(st.sampled_from([p.width, 0.5, 1.0, 200.0, 201.0]))
+    try:
+        validate(track)
+        valid = True
+    except TrackError:
+        valid = False
+    try:
+        check_points(track, picked)
+        quick = True
+    except EditRefused:
+        quick = False
+    event("valid" if valid else "invalid")
+    assert quick == valid
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.one_of(tracks(), any_tracks), st.data())
+def test_rebuilding_what_commands_dirty_gives_the_full_build(track, data):
+    """The dirty segments a command (or its undo) reports are all the geometry needs."""
+    from game.track.build import TrackGeometry
+    from game.track.model import TrackError
+
+    try:
+        geom = TrackGeometry(track)
+    except TrackError:
+        return
+    stack = CommandStack()
+    for _ in range(data.draw(st.integers(1, 8))):
+        kind, cmd = random_command(data, track)
+        try:
+            if kind == "undo":
+                dirty = stack.undo(track)
+            elif kind == "redo":
+                dirty = stack.redo(track)
+            elif kind == "close_merge":
+                stack.close_merge()
+                continue
+            else:
+                dirty = stack.push(cmd, track)
+        except EditRefused:
+            continue
+        try:
+            full = TrackGeometry(track)
+            geom.rebuild(dirty)
+        except TrackError:
+            return  # the generator refuses this track: the session takes the edit back
+        event(f"compared after {kind}")
+        a, b = geom.mesh(), full.mesh()
+        for field in ("positions", "normals", "uv", "material", "indices"):
+            assert np.array_equal(getattr(a, field), getattr(b, field)), (kind, field)

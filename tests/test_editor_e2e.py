@@ -109,7 +109,6 @@ class App:
         assert self.session.path == Path(path), self.session.status.current()
         self.session.stack.clear()
         self.session.status.show("", 0.0)
-        self.modes.frame_track()
         self.frames(2)
         assert not self.session.dirty
 
@@ -218,6 +217,19 @@ class App:
             self.move_mouse(start + (end - start) * t, buttons)
             self.frames(1)
         self.release_mouse(end, button)
+        self.frames(1)
+
+    def drag_path(self, pixels, button: int = 1) -> None:
+        """Press at the first pixel, move through the others (one a frame), release."""
+        buttons = tuple(int(b == button) for b in (1, 2, 3))
+        self.move_mouse(pixels[0])
+        self.frames(1)
+        self.press_mouse(pixels[0], button)
+        self.frames(1)
+        for p in pixels[1:]:
+            self.move_mouse(p, buttons)
+            self.frames(1)
+        self.release_mouse(pixels[-1], button)
         self.frames(1)
 
     def select(self, i: int) -> None:
@@ -341,9 +353,14 @@ def test_dragging_a_handle_moves_it_on_the_ground_and_keeps_the_joint_smooth(def
     i = next(h for h in default.pickable(kinds=("handle",)) if joint_of(track, h))
     joint, other = joint_of(track, i)
     before = track.copy()
+    gpu = default.game.renderer.track.segments
+    uploads = [seg.uploads for seg in gpu]
     start = default.screen(i)
     end = start + np.array([70.0, -40.0])
     default.drag(start, end)
+    # only the segments either side of the joint were rebuilt and uploaded again
+    rebuilt = {k for k, seg in enumerate(gpu) if seg.uploads != uploads[k]}
+    assert rebuilt == set(track.segments_of_point(joint))
     p = pos(track, i)
     assert p[1] == before.points[i].pos[1]  # height kept exactly
     assert np.hypot(*(p - pos(before, i))[[0, 2]]) > 5.0
@@ -686,14 +703,36 @@ def test_ctrl_o_lists_shipped_and_user_tracks_and_opens_one(default):
     assert default.session.path.name == "my-loop.trk" and default.track.name == "Loop"
 
 
-def test_closing_the_window_with_unsaved_changes_asks_first(default):
-    default.select(default.pickable(kinds=("joint",))[0])
-    default.hold("a", 6)
+def test_closing_the_window_with_unsaved_changes_asks_first(sprint):
+    sprint.select(sprint.pickable(kinds=("joint",))[0])
+    sprint.hold("a", 6)
     post(pygame.QUIT)
-    default.frames(1)
-    assert menu(default)[0] == "Unsaved changes" and not default.ctx.quit
-    choose(default, "Cancel")
-    assert not default.ctx.quit and default.session.dirty
+    sprint.frames(1)
+    assert menu(sprint)[0] == "Unsaved changes" and not sprint.ctx.quit
+    choose(sprint, "Cancel")
+    assert not sprint.ctx.quit and sprint.session.dirty
+    post(pygame.QUIT)
+    sprint.frames(1)
+    choose(sprint, "Save them first")  # saved to its file, then the program ends
+    assert sprint.ctx.quit and not sprint.session.dirty
+    assert load_track(sprint.session.path) == sprint.track
+    sprint.ctx.quit = False
+
+
+def test_a_save_that_fails_says_why_and_keeps_the_work_unsaved(sprint):
+    path = sprint.session.path
+    path.unlink()
+    path.mkdir()  # something in the way: the file cannot be written
+    try:
+        sprint.select(sprint.pickable(kinds=("joint",))[0])
+        sprint.hold("d", 6)
+        sprint.tap("s", CTRL)
+        assert sprint.session.dirty and sprint.title().endswith("•")
+        status = sprint.status()
+        assert "sprint-copy.trk: cannot save" in status and str(path.parent) not in status
+        validate(sprint.track)
+    finally:
+        path.rmdir()
 
 
 # --- race and back --------------------------------------------------------------------------
@@ -927,3 +966,48 @@ def test_a_scripted_session_gives_the_saved_file_it_should(app):
     untouched -= set(original.segments[-1])
     for i in untouched:
         assert saved.points[i] == original.points[i]
+
+
+def test_a_drag_the_generator_cannot_build_stops_at_the_last_good_place(default):
+    """Pulling a handle of the climb to the bridge back past its joint would make the
+    circuit come back upside down: the drag stops where the track last built."""
+    from game.track.build import TrackGeometry
+
+    track, handle = default.track, 49
+    original = track.copy()
+    p0 = pos(track, handle)
+    default.ctx.orbit.target = p0.copy()
+    default.ctx.orbit.distance = 120.0
+    default.frames(1)
+    refusals = default.session.refusals
+    path = [p0 + np.array([36.0, 0.0, -21.0]) * t for t in np.linspace(0.0, 1.0, 25)]
+    default.drag_path([default.ctx.camera.project(p[None])[0][0] for p in path])
+    assert default.session.refusals == refusals + 1
+    status = default.status()
+    assert "refused: the circuit comes back upside down" in status and len(status) < 200
+    validate(track)
+    stopped = pos(track, handle)
+    assert 5.0 < np.linalg.norm(stopped - p0) < np.linalg.norm(path[-1] - p0)
+    full = TrackGeometry(track).mesh()
+    assert np.array_equal(default.session.geometry.mesh().positions, full.positions)
+    assert steps_of(default) == 1
+    default.tap("z", CTRL)
+    assert track == original
+
+
+def test_menu_items_can_be_clicked_where_they_are_drawn(default):
+    default.tap("escape")
+    d = default.ctx.dialog
+    rows = d.rows()
+    keys = rows.index("Keys")
+    y = next(y for y in range(SIZE[1]) if d.row_at((SIZE[0] / 2, y), SIZE) == keys)
+    centre = (SIZE[0] / 2, y + 10)
+    default.move_mouse(centre)
+    default.frames(1)
+    assert d.selected == keys
+    pixels = default.game.window.read_pixels()  # the highlighted row is drawn there (amber)
+    r, g, b = pixels[int(centre[1]), int(SIZE[0] / 2 - 100)].astype(int)
+    assert r > 150 and g > 100 and b < 120, (r, g, b)
+    default.click(centre)
+    assert default.ctx.dialog is None and default.ctx.show_help
+    default.tap("f1")
