@@ -58,6 +58,7 @@ class Renderer:
         self._t0 = time.perf_counter()
         self._props_changed: float | None = None  # when the track changed, props not yet
         self.stats: dict = {}
+        self._props_placed = False
 
     # --- track --------------------------------------------------------------------------------
     def set_track(self, geom) -> None:
@@ -68,13 +69,14 @@ class Renderer:
         """Re-upload the segments an edit changed (TrackGeometry.rebuild's return value;
         None: all). Pillars and trees depend on the whole track and take a few milliseconds
         to place, so during a drag they wait until the track has been still for a moment."""
-        self.track.update(geom, changed)
+        uploads = self.track.update(geom, changed)
         self.ground.set_height(self.track.ground_y)
         self._props_changed = time.perf_counter()
-        if changed is None:
-            self._update_props()
+        if changed is None and (not self._props_placed or 2 * uploads > len(geom.segments)):
+            self._update_props()  # a new track: place them now; an edit of one: after a pause
 
     def _update_props(self) -> None:
+        self._props_placed = True
         self.track.update_pillars()
         self.scenery.update(self.track.centerline, self.track.ground_y)
         self._props_changed = None

@@ -63,29 +63,38 @@ class TrackRenderer:
         self._chunks_of(None)
 
     # --- uploads ------------------------------------------------------------------------------
-    def update(self, geom, changed: Iterable[int] | None = None) -> None:
+    def update(self, geom, changed: Iterable[int] | None = None) -> int:
         """Upload the changed segments; None: a structural change, where the buffers of meshes
-        the geometry kept (TrackGeometry reuses unchanged segments) are kept too."""
+        the geometry kept (TrackGeometry reuses unchanged segments) are kept too. Returns how
+        many segments were uploaded."""
         n = len(geom.segments)
+        uploads = 0
         if changed is None:
             kept = {id(seg.mesh): seg for seg in self.segments}
             segments = []
             for g in geom.segments:
                 seg = kept.pop(id(g.mesh), None)
-                segments.append(seg if seg is not None else self._new_segment(g))
+                if seg is None:
+                    seg = self._new_segment(g)
+                    uploads += 1
+                segments.append(seg)
             for seg in kept.values():
                 seg.gpu.delete()
             self.segments = segments
         else:
+            if len(self.segments) != n:
+                raise ValueError("the number of segments changed: update(geom, None)")
             for k in sorted(changed):
-                if 0 <= k < n and k < len(self.segments):
+                if 0 <= k < n:
                     self._upload(self.segments[k], g=geom.segments[k])
+                    uploads += 1
         for seg, g in zip(self.segments, geom.segments, strict=True):
             seg.s_start = float(g.s_start)
         self.length = float(geom.length)
         self._chunks_of(geom)
         self.ground_y = self.min_y - GROUND_SINK
         self.centerline = geom.centerline()
+        return uploads
 
     def update_pillars(self) -> None:
         """Rebuild the pillars for the track last uploaded (they depend on all of it)."""
