@@ -1,5 +1,6 @@
 """Chunks for racing: pieces about one track width long, each with a bounding sphere of all its
-vertices and its triangles as arrays, ready for vectorised sphere–triangle tests."""
+vertices and its triangles as arrays, ready for vectorised sphere–triangle tests (made when
+first asked for, once per segment)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,30 @@ from .sweep import EDGE_KIND, TRIS_PER_INTERVAL
 from .vec import cross, norm
 
 
+class SegmentTriangles:
+    """All triangles of one segment, as float64 arrays in the mesh's strip order (per
+    interval, per profile edge: (A, B, B') and (A, B', A')), made on first use: the editor
+    rebuilds segments many times a second and never tests collisions, the race does."""
+
+    def __init__(self, rings: np.ndarray):
+        self.rings = rings
+        self._arrays: tuple[np.ndarray, ...] | None = None
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        if self._arrays is None:
+            rings = self.rings
+            a_i, b_i = rings[:-1, 0::2], rings[:-1, 1::2]
+            a_n, b_n = rings[1:, 0::2], rings[1:, 1::2]
+            a = np.stack((a_i, a_i), axis=2).reshape(-1, 3)
+            b = np.stack((b_i, b_n), axis=2).reshape(-1, 3)
+            c = np.stack((b_n, a_n), axis=2).reshape(-1, 3)
+            nrm = cross(b - a, c - a)
+            nrm /= np.maximum(norm(nrm), 1e-300)[:, None]
+            kind = np.tile(_STRIP_KIND, len(rings) - 1)
+            self._arrays = (a, b, c, nrm, kind)
+        return self._arrays
+
+
 @dataclass
 class Chunk:
     segment: int
@@ -20,17 +45,35 @@ class Chunk:
     tri_count: int
     center: np.ndarray  # (3,) bounding sphere of all its vertices
     radius: float
-    a: np.ndarray  # (T, 3) float64 triangle corners
-    b: np.ndarray
-    c: np.ndarray
-    normal: np.ndarray  # (T, 3) unit, outward
-    kind: np.ndarray  # (T,) int8: sweep.ROAD, WALL or UNDERSIDE
     s0: float  # arc length range on the segment (local)
     s1: float
+    triangles: SegmentTriangles  # its segment's triangles; the chunk's are a slice of them
+
+    def _part(self, i: int) -> np.ndarray:
+        return self.triangles.arrays()[i][self.tri_start : self.tri_start + self.tri_count]
+
+    @property
+    def a(self) -> np.ndarray:  # (T, 3) float64 triangle corners
+        return self._part(0)
+
+    @property
+    def b(self) -> np.ndarray:
+        return self._part(1)
+
+    @property
+    def c(self) -> np.ndarray:
+        return self._part(2)
+
+    @property
+    def normal(self) -> np.ndarray:  # (T, 3) unit, outward
+        return self._part(3)
+
+    @property
+    def kind(self) -> np.ndarray:  # (T,) int8: sweep.ROAD, WALL or UNDERSIDE
+        return self._part(4)
 
 
 _STRIP_KIND = np.repeat(EDGE_KIND, 2)
-
 
 
 def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarray) -> list[Chunk]:
@@ -46,16 +89,7 @@ def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarra
     starts = np.concatenate(([0], bounds))
     ends = np.concatenate((bounds, [n - 1]))
 
-    # All triangles of the segment at once, in the order of the mesh's strip (per interval,
-    # per profile edge: (A, B, B') and (A, B', A')); chunks take slices (views, no copies).
-    a_i, b_i = rings[:-1, 0::2], rings[:-1, 1::2]
-    a_n, b_n = rings[1:, 0::2], rings[1:, 1::2]
-    a = np.stack((a_i, a_i), axis=2).reshape(-1, 3)
-    b = np.stack((b_i, b_n), axis=2).reshape(-1, 3)
-    cc = np.stack((b_n, a_n), axis=2).reshape(-1, 3)
-    nrm = cross(b - a, cc - a)
-    nrm /= np.maximum(norm(nrm), 1e-300)[:, None]
-    kind = np.tile(_STRIP_KIND, n - 1)
+    triangles = SegmentTriangles(rings)
 
     # Bounding spheres from each chunk's box (rings i0..i1 inclusive): they hold every vertex.
     ring_lo, ring_hi = rings.min(axis=1), rings.max(axis=1)
@@ -68,7 +102,7 @@ def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarra
         t0, t1 = i0 * TRIS_PER_INTERVAL, i1 * TRIS_PER_INTERVAL
         out.append(Chunk(
             segment=segment, first_ring=i0, last_ring=i1, tri_start=t0, tri_count=t1 - t0,
-            center=centers[j], radius=float(radii[j]), a=a[t0:t1], b=b[t0:t1], c=cc[t0:t1],
-            normal=nrm[t0:t1], kind=kind[t0:t1], s0=float(s[i0]), s1=float(s[i1]),
+            center=centers[j], radius=float(radii[j]), s0=float(s[i0]), s1=float(s[i1]),
+            triangles=triangles,
         ))  # fmt: skip
     return out
