@@ -39,6 +39,7 @@ for i in range(600):
     GL.glClearColor(0.5, 0.6, 0.8, 1.0)
     GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
     w.swap()
+    GL.glFinish()
     now = time.perf_counter()
     times.append((now - last) * 1e3)
     last = now

@@ -7,6 +7,7 @@ rendering interpolates between the last two states) → camera → HUD → rende
 
 from __future__ import annotations
 
+import gc
 import json
 import sys
 import time
@@ -88,11 +89,15 @@ class Game:
         from .window import Window
 
         self.window = Window(size=size, fullscreen=fullscreen, offscreen=offscreen,
-                             title=session.title())  # fmt: skip
+                             title=session.title(), vsync=not offscreen)  # fmt: skip
         self.renderer = Renderer(self.window)
         self.ctx = GameContext(session, mode=EDITOR if mode in ("edit", EDITOR) else RACE,
                                size=self.window.size, autopilot=autopilot)  # fmt: skip
         self.systems = build_world(self.ctx, self.window, self.renderer)
+        # Everything made so far lives for the whole game: keep it out of the collector's
+        # full passes, which otherwise stall a frame for 15 ms now and then.
+        gc.collect()
+        gc.freeze()
         self.frame_ms: list[float] = []
         self._last = time.perf_counter()
         self.frames = 0

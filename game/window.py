@@ -62,6 +62,7 @@ class Window:
 
         self._pg = pygame
         self.offscreen = offscreen
+        self._fence = None
         self.fullscreen = fullscreen
         self.vsync = vsync
         self._windowed_size = (int(size[0]), int(size[1]))
@@ -162,6 +163,20 @@ class Window:
 
     def swap(self) -> None:
         self._pg.display.flip()
+        if self.offscreen:
+            self._pace()
+
+    def _pace(self) -> None:
+        """No display paces an offscreen window, so pace it like a driver with one frame in
+        flight: wait for the previous frame to be drawn, then let this one draw while the
+        game works out the next (frame times are then real, and CPU and GPU overlap)."""
+        from game.gfx.gl import load_gl
+
+        GL = load_gl()
+        if self._fence is not None:
+            GL.glClientWaitSync(self._fence, GL.GL_SYNC_FLUSH_COMMANDS_BIT, 2_000_000_000)
+            GL.glDeleteSync(self._fence)
+        self._fence = GL.glFenceSync(GL.GL_SYNC_GPU_COMMANDS_COMPLETE, 0)
 
     def read_pixels(self) -> np.ndarray:
         """The frame drawn so far as (H, W, 3) uint8, top row first."""
