@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import gc
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -130,10 +131,17 @@ def run_app(track_path: str, mode: str = RACE, size=(1280, 720), fullscreen=Fals
     except TrackError as err:
         print(err, file=sys.stderr)
         return 1
+    problem = None if offscreen else missing_display()
+    if problem:
+        print(f"gforce: cannot open a window: {problem}", file=sys.stderr)
+        return 1
     try:
         game = Game(session, mode, size, fullscreen, offscreen, autopilot)
-    except RuntimeError as err:
-        print(f"gforce: cannot open a window: {err}", file=sys.stderr)
+    except Exception as err:  # SDL, EGL/GLX or the driver: one clear line, not a traceback
+        if not _platform_error(err):
+            raise
+        reason = " ".join(str(err).split()) or type(err).__name__
+        print(f"gforce: cannot open a window: {reason} (OpenGL 3.3 is needed)", file=sys.stderr)
         return 1
     if not offscreen and frames is None:
         game.systems["modes"].offer_recovery()
@@ -149,6 +157,21 @@ def run_app(track_path: str, mode: str = RACE, size=(1280, 720), fullscreen=Fals
             _write_stats(stats_path, game.frame_ms, game.ctx)
         game.close()
     return 0
+
+
+def _platform_error(err: Exception) -> bool:
+    """An error of the window system or the GL driver (not of the game's own code)."""
+    module = type(err).__module__ or ""
+    return isinstance(err, (RuntimeError, OSError)) or module.startswith(("pygame", "OpenGL"))
+
+
+def missing_display() -> str | None:
+    """Why no window can appear on this Linux desktop-less machine, or None."""
+    if not sys.platform.startswith("linux") or os.environ.get("SDL_VIDEODRIVER"):
+        return None
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return None
+    return "no display (neither DISPLAY nor WAYLAND_DISPLAY is set); --offscreen runs headless"
 
 
 def _write_stats(path, frame_ms, ctx) -> None:
