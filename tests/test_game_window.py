@@ -88,3 +88,16 @@ def test_a_broken_track_is_one_line_and_exit_1(tmp_path):
     res = run_game(tmp_path, "play", str(bad), "--offscreen", "--frames", "1")
     assert res.returncode == 1
     assert len(res.stderr.strip().splitlines()) == 1 and str(bad) in res.stderr
+
+
+def test_no_display_is_one_line_and_exit_1(tmp_path):
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER", "PYOPENGL_PLATFORM")}
+    env.update(PYTHONPATH=str(ROOT), GFORCE_DATA_DIR=str(tmp_path), SDL_AUDIODRIVER="dummy")
+    res = subprocess.run([sys.executable, "-m", "game"], env=env, cwd=ROOT, capture_output=True,
+                         text=True, timeout=120)  # fmt: skip
+    assert res.returncode == 1
+    assert res.stderr.strip().splitlines() == [
+        "gforce: cannot open a window: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
+        "--offscreen runs headless"
+    ]
