@@ -33,7 +33,7 @@ def build_world(ctx: GameContext, window=None, renderer=None):
     from systems.input import InputSystem
     from systems.modes import ModeSystem
     from systems.physics import PhysicsSystem, RaceControlSystem
-    from systems.race import RaceSystem, gates_of, race_hud
+    from systems.race import RaceSystem, gates_of
     from systems.regen import RegenerationSystem
     from systems.render import RenderSystem
     from systems.ui import DialogSystem
@@ -59,7 +59,7 @@ def build_world(ctx: GameContext, window=None, renderer=None):
         "controls": RaceControlSystem(ctx),
         "physics": PhysicsSystem(ctx, race),
         "camera": CameraSystem(ctx),
-        "hud": HudSystem(ctx, race_hud=race_hud),
+        "hud": HudSystem(ctx, race_hud=race.fill_hud),
     }
     if window is not None:
         systems["input"] = InputSystem(ctx, window)

@@ -19,7 +19,9 @@ from game.race import Race, RecordStore
 BANNER_SECONDS = 3.0
 
 
-class RaceSystem(esper.Processor):
+class RaceSystem:
+    """The race on the current track; the physics system calls it after every step."""
+
     def __init__(self, ctx):
         self.ctx = ctx
         self.race: Race | None = None
@@ -105,13 +107,12 @@ class RaceSystem(esper.Processor):
             self.banner = (f"FINISH  {format_time(ev.time)}", sub or "Tab: edit · Esc: menu",
                            now + 1e9)  # fmt: skip
 
-    def process(self) -> None:
-        pass  # work happens per physics step (after_step), driven by the physics system
+    def fill_hud(self, ctx, car: Car, hud) -> None:
+        race_hud(ctx, car, hud, self.banner)
 
 
-def race_hud(ctx, car: Car, hud) -> None:
-    """Fill the race part of the HUD."""
-    system = esper.get_processor(RaceSystem)
+def race_hud(ctx, car: Car, hud, banner=None) -> None:
+    """Fill the race part of the HUD; banner: (text, subtext, shown until) or None."""
     race = ctx.race
     st = car.state
     hud.speed = abs(st.speed) * 3.6
@@ -131,9 +132,6 @@ def race_hud(ctx, car: Car, hud) -> None:
         Split(f"CP {i + 1}", t, (t - best.splits[i]) if best and i < len(best.splits) else None)
         for i, t in enumerate(race.splits)
     ]
-    if car.autopilot:
-        hud.submessage = None
-    banner = system.banner if system else None
     if banner and ctx.time < banner[2]:
         hud.message, hud.submessage = banner[0], banner[1] or None
 

@@ -1,0 +1,50 @@
+"""The time trial inside the real game loop: the countdown holds the car at the start, then
+passing a checkpoint shows its banner and its split."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+
+
+@pytest.fixture
+def game(tmp_path, monkeypatch):
+    monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path))
+    from game.app import Game
+    from game.session import Session
+
+    g = Game(Session.open("tracks/loop.trk"), "race", (480, 270), offscreen=True,
+             autopilot=True)  # fmt: skip
+    yield g
+    g.close()
+
+
+def car_state(g):
+    import esper
+
+    from components.car import Car
+
+    return next(iter(esper.get_component(Car)))[1].state
+
+
+def test_countdown_holds_the_car_then_the_autopilot_reaches_a_checkpoint(game):
+    start = car_state(game).position.copy()
+    for _ in range(20):  # 2 s of countdown
+        game.frame(dt=0.1)
+    assert (car_state(game).position == start).all()
+    assert game.systems["hud"].hud.countdown in (1, 2, 3)
+    shown = None
+    for _ in range(400):
+        game.frame(dt=0.1)
+        if any(e["kind"] == "checkpoint" for e in game.ctx.events):
+            shown = game.systems["hud"].hud
+            break
+    assert shown is not None, "no checkpoint within 40 s"
+    assert shown.message is not None and shown.message.startswith("CP 1")
+    assert shown.splits and shown.splits[0].label == "CP 1"
+    assert shown.speed > 50  # km/h: the car is racing
