@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -122,7 +123,10 @@ class Window:
     def _set_mode(self) -> None:
         pg = self._pg
         try:
-            pg.display.set_mode(self._mode_size(), self._flags(), vsync=1 if self.vsync else 0)
+            with warnings.catch_warnings():  # pygame warns when the driver has no vsync
+                warnings.simplefilter("ignore")
+                pg.display.set_mode(self._mode_size(), self._flags(),
+                                    vsync=1 if self.vsync else 0)  # fmt: skip
         except pg.error:
             if not self.vsync:
                 raise
