@@ -78,8 +78,9 @@ class TrackGeometry:
         if not dirty:
             return set()
         old_steep = self._joint_steepness()
-        for k in sorted(dirty):
-            self.segments[k] = self._sample(k)
+        fresh = {k: self._sample(k) for k in sorted(dirty)}  # all or nothing if one is refused
+        for k, g in fresh.items():
+            self.segments[k] = g
         frame_dirty = set(dirty)
         for k in dirty:
             for j in (k, k + 1):  # joint j sits between segment j-1 and segment j
