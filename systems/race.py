@@ -12,7 +12,7 @@ from game.context import DT
 from game.gfx.hud import format_diff, format_time
 from game.gfx.scene import CHECKPOINT, FINISH, IDLE, NEXT, PASSED, START, Gate, Split
 from game.physics.autopilot import Autopilot
-from game.physics.car import Controls, new_car
+from game.physics.car import Controls, new_car, place
 from game.physics.world import World
 from game.race import Race, RecordStore
 
@@ -61,12 +61,11 @@ class RaceSystem:
 
     # --- per physics step -------------------------------------------------------------------
     def moving(self) -> bool:
-        """The car moves once the countdown is over (and coasts to a stop after the finish)."""
-        return self.race is not None and self.race.phase != "countdown"
+        """The car moves between the start signal and the finish: a sprint ends at the very end
+        of its road, so the car stops there rather than roll off into the void."""
+        return self.race is not None and self.race.running
 
     def controls_for(self, car: Car) -> Controls:
-        if self.race is None or self.race.finished:
-            return Controls(brake=1.0)
         if car.autopilot and self.autopilot is not None:
             c = self.autopilot.controls(car.state)
             c.reset = car.controls.reset
@@ -85,6 +84,9 @@ class RaceSystem:
                                "gate": ev.gate})  # fmt: skip
             if ev.kind in ("lap", "finish"):
                 ctx.laps.append({"time": ev.time, "splits": list(self.race.laps[-1].splits)})
+            if ev.kind == "finish":  # the sprint is over: the car stands on its finish line
+                place(car.state, self.world(), max(0.0, self.race.gates[-1].s - 0.5))
+                car.previous = car.state.copy()
             self._announce(ev)
 
     def _announce(self, ev) -> None:

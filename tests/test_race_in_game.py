@@ -48,3 +48,26 @@ def test_countdown_holds_the_car_then_the_autopilot_reaches_a_checkpoint(game):
     assert shown.message is not None and shown.message.startswith("CP 1")
     assert shown.splits and shown.splits[0].label == "CP 1"
     assert shown.speed > 50  # km/h: the car is racing
+
+
+def test_a_sprint_ends_standing_at_the_finish(tmp_path, monkeypatch):
+    monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path))
+    from game.app import Game
+    from game.session import Session
+
+    g = Game(Session.open("tracks/sprint.trk"), "race", (480, 270), offscreen=True,
+             autopilot=True)  # fmt: skip
+    try:
+        for _ in range(900):
+            g.frame(dt=0.1)
+            if g.ctx.race.finished:
+                break
+        assert g.ctx.race.finished, "the autopilot did not finish the sprint in 90 s"
+        for _ in range(30):  # three more seconds: nothing moves, nothing falls
+            g.frame(dt=0.1)
+        st = car_state(g)
+        assert st.on_track and st.speed == 0.0
+        assert [e["kind"] for e in g.ctx.events].count("finish") == 1
+        assert g.systems["hud"].hud.message.startswith("FINISH")
+    finally:
+        g.close()
