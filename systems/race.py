@@ -129,11 +129,13 @@ def race_hud(ctx, car: Car, hud, banner=None) -> None:
     hud.last_lap = race.laps[-1].time if race.laps else None
     if race.phase == "countdown":
         hud.countdown = race.countdown_number
-    best = race.best
-    hud.splits = [
-        Split(f"CP {i + 1}", t, (t - best.splits[i]) if best and i < len(best.splits) else None)
-        for i, t in enumerate(race.splits)
-    ]
+    best, previous = race.best, (race.laps[-1] if race.laps else None)
+
+    def diff(lap, i, t):
+        return t - lap.splits[i] if lap is not None and i < len(lap.splits) else None
+
+    hud.splits = [Split(f"CP {i + 1}", t, diff(best, i, t), diff(previous, i, t))
+                  for i, t in enumerate(race.splits)]  # fmt: skip
     if banner and ctx.time < banner[2]:
         hud.message, hud.submessage = banner[0], banner[1] or None
 

@@ -47,6 +47,7 @@ def test_countdown_holds_the_car_then_the_autopilot_reaches_a_checkpoint(game):
     assert shown is not None, "no checkpoint within 40 s"
     assert shown.message is not None and shown.message.startswith("CP 1")
     assert shown.splits and shown.splits[0].label == "CP 1"
+    assert shown.splits[0].diff is None and shown.splits[0].diff_previous is None  # first lap
     assert shown.speed > 50  # km/h: the car is racing
 
 

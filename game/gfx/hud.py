@@ -40,6 +40,13 @@ def format_time(t: float | None) -> str:
     return f"{ms // 60000}:{ms // 1000 % 60:02d}.{ms % 1000:03d}"
 
 
+def _diff_text(d: float | None) -> tuple[str | None, tuple]:
+    """A time difference and its colour: green when faster, red when slower."""
+    if d is None:
+        return None, DIM
+    return format_diff(d), (GREEN if d < 0 else RED if d > 0 else WHITE)
+
+
 def format_diff(d: float) -> str:
     return f"{'-' if d < 0 else '+'}{abs(d):.3f}"
 
@@ -266,30 +273,34 @@ class HudRenderer:
             self._help(hud, w, h, k)
 
     def _race_panel(self, hud: Hud, k: float) -> None:
-        rows = []  # (text, size, colour, right text, right colour)
+        rows = []  # (text, size, colour, right text, right colour, middle text, middle colour)
         if hud.lap is not None:
             lap = f"LAP {hud.lap}" + (f" / {hud.laps}" if hud.laps else "")
-            rows.append((lap, 22, AMBER, None, None))
+            rows.append((lap, 22, AMBER, None, None, None, None))
         if hud.lap_time is not None:
-            rows.append((format_time(hud.lap_time), 46, WHITE, None, None))
+            rows.append((format_time(hud.lap_time), 46, WHITE, None, None, None, None))
         if hud.best_lap is not None or hud.last_lap is not None:
-            rows.append(("BEST", 18, DIM, format_time(hud.best_lap), WHITE))
-            rows.append(("LAST", 18, DIM, format_time(hud.last_lap), WHITE))
-        for sp in hud.splits[-6:]:
-            diff = None if sp.diff is None else format_diff(sp.diff)
-            col = DIM if sp.diff is None else (GREEN if sp.diff < 0 else RED if sp.diff > 0
-                                              else WHITE)  # fmt: skip
-            rows.append((f"{sp.label}  {format_time(sp.time)}", 18, WHITE, diff, col))
+            rows.append(("BEST", 18, DIM, format_time(hud.best_lap), WHITE, None, None))
+            rows.append(("LAST", 18, DIM, format_time(hud.last_lap), WHITE, None, None))
+        splits = hud.splits[-6:]
+        if any(sp.diff is not None or sp.diff_previous is not None for sp in splits):
+            rows.append(("", 14, DIM, "best", DIM, "last lap", DIM))
+        for sp in splits:
+            rows.append((f"{sp.label}  {format_time(sp.time)}", 18, WHITE,
+                         *_diff_text(sp.diff), *_diff_text(sp.diff_previous)))  # fmt: skip
         if not rows:
             return
-        x, y, pw = 20 * k, 20 * k, 290 * k
+        x, y, pw = 20 * k, 20 * k, 330 * k
         heights = [r[1] * 1.12 * k for r in rows]
         self.panel(x, y, pw, sum(heights) + 24 * k)
         y += 12 * k
-        for (s, sz, col, right, rcol), rh in zip(rows, heights, strict=True):
-            self.text(s, x + 16 * k, y + rh / 2, sz, col, "ml")
+        for (s, sz, col, right, rcol, mid, mcol), rh in zip(rows, heights, strict=True):
+            if s:
+                self.text(s, x + 16 * k, y + rh / 2, sz, col, "ml")
             if right:
                 self.text(right, x + pw - 16 * k, y + rh / 2, sz, rcol, "mr")
+            if mid:
+                self.text(mid, x + pw - 96 * k, y + rh / 2, sz, mcol, "mr")
             y += rh
 
     def _speed(self, hud: Hud, w, h, k: float, time_s: float) -> None:

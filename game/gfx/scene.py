@@ -51,6 +51,7 @@ class Split:
     label: str  # "CP 1"
     time: float  # seconds since the lap started
     diff: float | None = None  # against the best lap: negative is faster (green)
+    diff_previous: float | None = None  # against the previous lap
 
 
 @dataclass
