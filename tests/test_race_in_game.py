@@ -72,3 +72,27 @@ def test_a_sprint_ends_standing_at_the_finish(tmp_path, monkeypatch):
         assert g.systems["hud"].hud.message.startswith("FINISH")
     finally:
         g.close()
+
+
+def test_hud_splits_compare_with_the_last_and_the_best_lap():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from game.gfx.scene import Hud
+    from game.race import Lap
+    from systems.race import race_hud
+
+    race = SimpleNamespace(
+        closed=True, lap_number=3, phase="racing", lap_time=25.0, countdown_number=0,
+        best=Lap(39.0, [9.5, 21.0]), laps=[Lap(41.0, [10.0, 20.0]), Lap(40.0, [10.2, 20.5])],
+        splits=[10.0, 20.9],
+    )  # fmt: skip
+    state = SimpleNamespace(speed=30.0, engine_temp=0.2, boosting=False, overheated=False,
+                            position=np.zeros(3))  # fmt: skip
+    hud = Hud()
+    race_hud(SimpleNamespace(race=race, time=0.0), SimpleNamespace(state=state), hud)
+    assert [(s.label, s.time) for s in hud.splits] == [("CP 1", 10.0), ("CP 2", 20.9)]
+    assert [round(s.diff, 6) for s in hud.splits] == [0.5, -0.1]  # against the best lap
+    assert [round(s.diff_previous, 6) for s in hud.splits] == [-0.2, 0.4]  # the last lap
+    assert hud.best_lap == 39.0 and hud.last_lap == 40.0 and round(hud.speed, 6) == 108.0
