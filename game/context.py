@@ -37,8 +37,6 @@ class GameContext:
     tool: object = None  # editor.tool.EditorTool
     physics_world: object = None  # game.physics.world.World
     race: object = None  # the time trial (game.race)
-    car: int | None = None  # the car entity
-    geometry_version: int = 0  # bumps whenever the built track changed (systems resync)
     events: list = field(default_factory=list)  # physics/race events of this frame, for stats
     laps: list = field(default_factory=list)  # finished laps, for --stats
 

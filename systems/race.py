@@ -27,8 +27,6 @@ class RaceSystem:
         self.race: Race | None = None
         self.autopilot: Autopilot | None = None
         self.banner: tuple[str, str, float] | None = None  # text, subtext, shown until
-        self.falls = 0
-        self.resets = 0
 
     # --- lifecycle --------------------------------------------------------------------------
     def world(self) -> World:
@@ -49,7 +47,7 @@ class RaceSystem:
         state = new_car(world, 0.0)
         for ent, _ in list(esper.get_component(Car)):
             esper.delete_entity(ent, immediate=True)
-        ctx.car = esper.create_entity(Car(state, state.copy(), autopilot=ctx.autopilot))
+        esper.create_entity(Car(state, state.copy(), autopilot=ctx.autopilot))
         for ent, _ in list(esper.get_component(Checkpoint)):
             esper.delete_entity(ent, immediate=True)
         for gate in self.race.gates:
@@ -74,11 +72,6 @@ class RaceSystem:
 
     def after_step(self, car: Car, events) -> None:
         ctx = self.ctx
-        for e in events:
-            if e.kind == "fall":
-                self.falls += 1
-            elif e.kind == "reset":
-                self.resets += 1
         for ev in self.race.update(car.state, events, DT):
             ctx.events.append({"kind": ev.kind, "time": round(ev.time, 4), "lap": ev.lap,
                                "gate": ev.gate})  # fmt: skip

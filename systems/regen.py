@@ -52,7 +52,6 @@ class RegenerationSystem(esper.Processor):
             self.update(changed)
         else:
             self.sync_points()
-        ctx.geometry_version += 1
         if self.finish_gpu and self.renderer is not None:
             from OpenGL import GL
 
