@@ -20,12 +20,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from game.physics.autopilot import Autopilot  # noqa: E402
-from game.physics.car import new_car, step  # noqa: E402
-from game.physics.world import World  # noqa: E402
-from game.race import Race  # noqa: E402
-from game.track.build import TrackGeometry  # noqa: E402
-from game.track.trackfile import load_track  # noqa: E402
+from gforce.physics.autopilot import Autopilot  # noqa: E402
+from gforce.physics.car import new_car, step  # noqa: E402
+from gforce.physics.world import World  # noqa: E402
+from gforce.race import Race  # noqa: E402
+from gforce.track.build import TrackGeometry  # noqa: E402
+from gforce.track.trackfile import load_track  # noqa: E402
 
 DT = 1.0 / 120.0
 TARGET_RATIO = 30.0

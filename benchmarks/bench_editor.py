@@ -48,9 +48,9 @@ class Bench:
         import pygame
         from OpenGL import GL
 
-        from game import resources
-        from game.app import Game
-        from game.session import Session
+        from gforce import resources
+        from gforce.app import Game
+        from gforce.session import Session
 
         self.pg, self.GL = pygame, GL
         self.game = Game(Session.open(resources.default_track()), "edit", size, offscreen=True)
@@ -174,7 +174,7 @@ class Bench:
 
 def commands(track):
     """(name, factory) for one command of every kind, on points of the default track."""
-    from editor.commands import (
+    from gforce.editor.commands import (
         AppendSegment,
         DeletePoint,
         InsertPoint,
@@ -184,7 +184,7 @@ def commands(track):
         ToggleCheckpoint,
         ToggleClosed,
     )
-    from editor.stack import Macro
+    from gforce.editor.stack import Macro
 
     seg = track.segments[5]
     handle, joint = seg[1], seg[-1]
@@ -237,8 +237,8 @@ def main(argv=None) -> int:
 
 
 def run(size, frames: int, repeats: int) -> int:
-    from editor.commands import ToggleClosed
-    from game.track.build import TrackGeometry
+    from gforce.editor.commands import ToggleClosed
+    from gforce.track.build import TrackGeometry
 
     bench = Bench(size)
     track = bench.session.track

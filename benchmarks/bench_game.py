@@ -30,7 +30,7 @@ ENV = dict(os.environ, SDL_VIDEODRIVER="offscreen", PYOPENGL_PLATFORM="egl",
 BARE_WINDOW = """
 import sys, time, json
 sys.path.insert(0, %r)
-from game.window import Window
+from gforce.window import Window
 from OpenGL import GL
 w = Window(size=(1280, 720), offscreen=True)
 times = []
@@ -48,7 +48,7 @@ print(json.dumps(times[1:]))
 
 
 def gforce(*args, timeout=600):
-    return subprocess.run([sys.executable, "-m", "game", *args], env=ENV, cwd=ROOT,
+    return subprocess.run([sys.executable, "-m", "gforce", *args], env=ENV, cwd=ROOT,
                           capture_output=True, text=True, timeout=timeout)  # fmt: skip
 
 
@@ -80,7 +80,7 @@ def main() -> int:
             rows.append((f"frame time, {name} (ms)", ours, ref, "bare clear+swap window",
                          ours <= target, f"<= {target}"))  # fmt: skip
 
-        launch = min(wall([sys.executable, "-m", "game", "play", args.track, "--offscreen",
+        launch = min(wall([sys.executable, "-m", "gforce", "play", args.track, "--offscreen",
                            "--frames", "1"]) for _ in range(3))  # fmt: skip
         bare_start = min(wall([sys.executable, "-c", "import pygame, OpenGL.GL"])
                          for _ in range(3))  # fmt: skip

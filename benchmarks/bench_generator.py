@@ -23,10 +23,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from benchmarks.original import original_segment_mesh  # noqa: E402
-from game.track import bezier  # noqa: E402
-from game.track.build import TrackGeometry  # noqa: E402
-from game.track.model import TrackPoint  # noqa: E402
-from game.track.trackfile import load_track  # noqa: E402
+from gforce.track import bezier  # noqa: E402
+from gforce.track.build import TrackGeometry  # noqa: E402
+from gforce.track.model import TrackPoint  # noqa: E402
+from gforce.track.trackfile import load_track  # noqa: E402
 from tests.track_strategies import elevate  # noqa: E402
 
 

@@ -21,7 +21,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from game.window import Window  # noqa: E402
+from gforce.window import Window  # noqa: E402
 
 TARGET_MEDIAN, TARGET_P99 = 16.7, 25.0
 SPEED = 50.0  # m/s along the centre line
@@ -78,11 +78,11 @@ def main(argv=None) -> int:
     win = Window(size=(w, h), offscreen=True, samples=args.samples)
     from OpenGL import GL
 
-    from game.gfx import mat, scene
-    from game.gfx.camera import ChaseCamera
-    from game.gfx.renderer import Renderer
-    from game.track.build import TrackGeometry
-    from game.track.trackfile import load_track
+    from gforce.gfx import mat, scene
+    from gforce.gfx.camera import ChaseCamera
+    from gforce.gfx.renderer import Renderer
+    from gforce.track.build import TrackGeometry
+    from gforce.track.trackfile import load_track
 
     track = load_track(args.track)
     geom = TrackGeometry(track)

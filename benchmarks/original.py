@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from game.track.sweep import PROFILE_OFFSET, PROFILE_SIDE, PROFILE_Y
+from gforce.track.sweep import PROFILE_OFFSET, PROFILE_SIDE, PROFILE_Y
 
 
 def casteljau_point(points, r, i, t):

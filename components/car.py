@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from game.physics.car import CarState, Controls
+from gforce.physics.car import CarState, Controls
 
 
 @dataclass

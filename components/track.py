@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from game.track.chunks import Chunk
+from gforce.track.chunks import Chunk
 
 
 @dataclass

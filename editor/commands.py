@@ -21,8 +21,8 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from editor.continuity import MIN_HANDLE, Joints, Pos, Unsmooth, bend_deg, resolve_moves, unit
-from game.track.model import (
+from gforce.editor.continuity import MIN_HANDLE, Joints, Pos, Unsmooth, bend_deg, resolve_moves, unit
+from gforce.track.model import (
     G1_TOLERANCE_DEG,
     MAX_COORD,
     MAX_ORDER,
@@ -33,7 +33,7 @@ from game.track.model import (
     TrackError,
     TrackPoint,
 )
-from game.track.validate import validate
+from gforce.track.validate import validate
 
 
 class EditRefused(Exception):

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from game.track.model import G1_TOLERANCE_DEG, Track
+from gforce.track.model import G1_TOLERANCE_DEG, Track
 
 Pos = tuple[float, float, float]
 

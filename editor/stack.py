@@ -15,8 +15,8 @@ compound edit that could not be finished.
 
 from __future__ import annotations
 
-from editor.commands import Command
-from game.track.model import Track
+from gforce.editor.commands import Command
+from gforce.track.model import Track
 
 
 def union(a: set[int] | None, b: set[int] | None) -> set[int] | None:

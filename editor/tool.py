@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from components.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
-from game.track.model import MAX_WIDTH, MIN_WIDTH
+from gforce.components.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
+from gforce.track.model import MAX_WIDTH, MIN_WIDTH
 
 from .commands import (
     AppendSegment,

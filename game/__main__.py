@@ -1,4 +1,4 @@
-"""`python -m game` does what the `gforce` command does."""
+"""`python -m gforce` does what the `gforce` command does."""
 
 import sys
 

@@ -25,18 +25,18 @@ def build_world(ctx: GameContext, window=None, renderer=None):
     """Create the esper world with every system; returns the systems by name."""
     import esper
 
-    from editor.tool import EditorTool
-    from game.gfx.camera import ChaseCamera, OrbitCamera
-    from systems.camera import CameraSystem
-    from systems.editing import CommandSystem, EditorSystem
-    from systems.hud import HudSystem
-    from systems.input import InputSystem
-    from systems.modes import ModeSystem
-    from systems.physics import PhysicsSystem, RaceControlSystem
-    from systems.race import RaceSystem, gates_of
-    from systems.regen import RegenerationSystem
-    from systems.render import RenderSystem
-    from systems.ui import DialogSystem
+    from gforce.editor.tool import EditorTool
+    from gforce.gfx.camera import ChaseCamera, OrbitCamera
+    from gforce.systems.camera import CameraSystem
+    from gforce.systems.editing import CommandSystem, EditorSystem
+    from gforce.systems.hud import HudSystem
+    from gforce.systems.input import InputSystem
+    from gforce.systems.modes import ModeSystem
+    from gforce.systems.physics import PhysicsSystem, RaceControlSystem
+    from gforce.systems.race import RaceSystem, gates_of
+    from gforce.systems.regen import RegenerationSystem
+    from gforce.systems.render import RenderSystem
+    from gforce.systems.ui import DialogSystem
 
     esper.switch_world("default")  # a fresh world, even after a previous game (tests)
     if WORLD_NAME in esper.list_worlds():

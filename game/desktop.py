@@ -38,7 +38,7 @@ def launch_command() -> list[str]:
     found = shutil.which("gforce")
     if found:
         return [str(Path(found).resolve())]
-    return [sys.executable, "-m", "game"]
+    return [sys.executable, "-m", "gforce"]
 
 
 def desktop_entry(command: list[str]) -> str:

@@ -8,13 +8,13 @@ import sys
 import time
 from typing import TextIO
 
-from game.physics.autopilot import Autopilot
-from game.physics.car import new_car, step
-from game.physics.world import World
-from game.race import Race, RaceEvent
-from game.track.build import TrackGeometry
-from game.track.model import TrackError
-from game.track.trackfile import load_track
+from gforce.physics.autopilot import Autopilot
+from gforce.physics.car import new_car, step
+from gforce.physics.world import World
+from gforce.race import Race, RaceEvent
+from gforce.track.build import TrackGeometry
+from gforce.track.model import TrackError
+from gforce.track.trackfile import load_track
 
 DT = 1.0 / 120.0  # the game's physics rate
 TRACE_HEADER = "step,t,x,y,z,vx,vy,vz,ux,uy,uz,state\n"

@@ -22,12 +22,12 @@ from pathlib import Path
 import numpy as np
 import platformdirs
 
-from game.physics.car import CarState, Event, place
-from game.physics.trackline import TrackLine, joint_s
-from game.physics.world import World
-from game.track.build import TrackGeometry
-from game.track.model import Track, TrackError
-from game.track.trackfile import dumps_track
+from gforce.physics.car import CarState, Event, place
+from gforce.physics.trackline import TrackLine, joint_s
+from gforce.physics.world import World
+from gforce.track.build import TrackGeometry
+from gforce.track.model import Track, TrackError
+from gforce.track.trackfile import dumps_track
 
 COUNTDOWN = 3.0  # seconds of 3-2-1 before the start
 MAX_STEP = 50.0  # m of progress in one update; more is a jump (a reset, a fall), not driving

@@ -15,7 +15,7 @@ APP_NAME = "gforce"
 
 
 def shipped_tracks_dir() -> Path:
-    return Path(str(resources.files("tracks")))
+    return Path(str(resources.files("gforce.tracks")))
 
 
 def default_track() -> Path:
@@ -27,7 +27,7 @@ def shipped_tracks() -> list[Path]:
 
 
 def shader_source(name: str) -> str:
-    return resources.files("shaders").joinpath(name).read_text(encoding="utf-8")
+    return resources.files("gforce.shaders").joinpath(name).read_text(encoding="utf-8")
 
 
 def user_data_dir() -> Path:

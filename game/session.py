@@ -15,8 +15,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from editor.commands import Command, EditRefused, PointValues, ReplaceTrack
-from editor.stack import CommandStack
+from gforce.editor.commands import Command, EditRefused, PointValues, ReplaceTrack
+from gforce.editor.stack import CommandStack
 
 from . import resources
 from .track.build import TrackGeometry

@@ -133,7 +133,7 @@ class Window:
             pg.display.set_mode(self._mode_size(), self._flags())  # no vsync on this driver
 
     def _gl_string(self, name: str) -> str:
-        from game.gfx.gl import load_gl
+        from gforce.gfx.gl import load_gl
 
         GL = load_gl()
         value = GL.glGetString(getattr(GL, name))
@@ -174,7 +174,7 @@ class Window:
         """No display paces an offscreen window, so pace it like a driver with one frame in
         flight: wait for the previous frame to be drawn, then let this one draw while the
         game works out the next (frame times are then real, and CPU and GPU overlap)."""
-        from game.gfx.gl import load_gl
+        from gforce.gfx.gl import load_gl
 
         GL = load_gl()
         if self._fence is not None:
@@ -184,7 +184,7 @@ class Window:
 
     def read_pixels(self) -> np.ndarray:
         """The frame drawn so far as (H, W, 3) uint8, top row first."""
-        from game.gfx.gl import load_gl
+        from gforce.gfx.gl import load_gl
 
         GL = load_gl()
         w, h = self.size

@@ -5,8 +5,8 @@ from __future__ import annotations
 import esper
 import numpy as np
 
-from components.car import Car
-from game.context import EDITOR
+from gforce.components.car import Car
+from gforce.context import EDITOR
 
 
 def interpolated_pose(car: Car, alpha: float):

@@ -7,8 +7,8 @@ import time
 
 import esper
 
-from components.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
-from editor.commands import Command
+from gforce.components.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
+from gforce.editor.commands import Command
 
 COMMAND_EVENT = "command"
 REQUEST_EVENT = "request"

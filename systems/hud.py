@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import esper
 
-from components.car import Car
-from game.context import EDITOR
-from game.gfx.scene import Hud, Menu
+from gforce.components.car import Car
+from gforce.context import EDITOR
+from gforce.gfx.scene import Hud, Menu
 
 RACE_KEYS = [
     ("W / Up", "accelerate"),
@@ -43,7 +43,7 @@ def editor_status(ctx) -> str:
     track = session.track
     parts = []
     if tool is not None and tool.selected is not None and tool.selected < len(track.points):
-        from systems.regen import point_kinds
+        from gforce.systems.regen import point_kinds
 
         i = tool.selected
         p = track.points[i]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import esper
 
-from components.intents import Key, PointerDown, PointerMove, PointerUp, Quit, Resize, Wheel
+from gforce.components.intents import Key, PointerDown, PointerMove, PointerUp, Quit, Resize, Wheel
 
 
 class InputSystem(esper.Processor):

@@ -9,12 +9,12 @@ from pathlib import Path
 import esper
 import numpy as np
 
-from components.intents import Key, Quit, Resize
-from game import resources
-from game.context import EDITOR, RACE
-from game.session import clear_recovery, new_track, read_recovery, sanitize_name
-from game.track.model import TrackError
-from game.track.trackfile import load_track
+from gforce.components.intents import Key, Quit, Resize
+from gforce import resources
+from gforce.context import EDITOR, RACE
+from gforce.session import clear_recovery, new_track, read_recovery, sanitize_name
+from gforce.track.model import TrackError
+from gforce.track.trackfile import load_track
 
 from .ui import Dialog
 
@@ -112,7 +112,7 @@ class ModeSystem(esper.Processor):
             ctx.orbit.pitch = 35.0
 
     def car_state(self):
-        from components.car import Car
+        from gforce.components.car import Car
 
         for _, car in esper.get_component(Car):
             return car.state
@@ -282,7 +282,7 @@ def _user_tracks() -> list[Path]:
 
 
 def _recovery_time() -> float:
-    from game.session import recovery_path
+    from gforce.session import recovery_path
 
     try:
         return recovery_path().stat().st_mtime

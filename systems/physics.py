@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import esper
 
-from components.car import Car
-from components.intents import Key
-from game.context import DT, RACE
-from game.physics.car import Controls, step
+from gforce.components.car import Car
+from gforce.components.intents import Key
+from gforce.context import DT, RACE
+from gforce.physics.car import Controls, step
 
 MAX_STEPS_PER_FRAME = 24  # after a stall, drop time rather than spiral
 

@@ -6,15 +6,15 @@ from __future__ import annotations
 import esper
 import numpy as np
 
-from components.car import Car
-from components.race import Checkpoint
-from game.context import DT
-from game.gfx.hud import format_diff, format_time
-from game.gfx.scene import CHECKPOINT, FINISH, IDLE, NEXT, PASSED, START, Gate, Split
-from game.physics.autopilot import Autopilot
-from game.physics.car import Controls, new_car, place
-from game.physics.world import World
-from game.race import Race, RecordStore
+from gforce.components.car import Car
+from gforce.components.race import Checkpoint
+from gforce.context import DT
+from gforce.gfx.hud import format_diff, format_time
+from gforce.gfx.scene import CHECKPOINT, FINISH, IDLE, NEXT, PASSED, START, Gate, Split
+from gforce.physics.autopilot import Autopilot
+from gforce.physics.car import Controls, new_car, place
+from gforce.physics.world import World
+from gforce.race import Race, RecordStore
 
 BANNER_SECONDS = 3.0
 

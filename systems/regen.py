@@ -8,7 +8,7 @@ import time
 import esper
 import numpy as np
 
-from components.track import ControlPoint, Segment, TrackChunk
+from gforce.components.track import ControlPoint, Segment, TrackChunk
 
 
 def point_kinds(track) -> list[str]:

@@ -5,11 +5,11 @@ from __future__ import annotations
 import esper
 import numpy as np
 
-from components.car import Car
-from components.track import ControlPoint
-from game.context import EDITOR
-from game.gfx import mat
-from game.gfx.scene import Lines, Markers
+from gforce.components.car import Car
+from gforce.components.track import ControlPoint
+from gforce.context import EDITOR
+from gforce.gfx import mat
+from gforce.gfx.scene import Lines, Markers
 
 from .camera import interpolated_pose
 

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from game.track.build import TrackGeometry
-from game.track.design import from_hermite, from_parametric
-from game.track.model import Track
+from gforce.track.build import TrackGeometry
+from gforce.track.design import from_hermite, from_parametric
+from gforce.track.model import Track
 
 # A cubic Bezier quarter circle has handles 0.5523·r long; as a Hermite tangent that is ×3.
 QUARTER = 3 * 0.5523

@@ -17,8 +17,8 @@ TRACKS = sorted((ROOT / "tracks").glob("*.trk"))
 
 
 def gforce(*args, env=None, cwd=ROOT):
-    full_env = dict(os.environ, PYTHONPATH=str(ROOT), **(env or {}))
-    return subprocess.run([sys.executable, "-m", "game", *args], capture_output=True, text=True,
+    full_env = dict(os.environ, **(env or {}))
+    return subprocess.run([sys.executable, "-m", "gforce", *args], capture_output=True, text=True,
                           env=full_env, cwd=cwd, timeout=120)  # fmt: skip
 
 
@@ -98,7 +98,7 @@ def test_install_desktop_writes_a_valid_entry_and_uninstall_removes_it(tmp_path)
     assert not entry.exists() and not icon.exists()
 
 
-def test_installed_wheel_carries_tracks_and_shaders(tmp_path):
+def test_installed_wheel_carries_tracks_and_shaders_under_gforce_only(tmp_path):
     res = subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-w",
          str(tmp_path / "dist"), str(ROOT)],
@@ -107,13 +107,17 @@ def test_installed_wheel_carries_tracks_and_shaders(tmp_path):
     assert res.returncode == 0, res.stderr[-2000:]
     wheel = next((tmp_path / "dist").glob("gforce-*.whl"))
     site = tmp_path / "site"
+    names = zipfile.ZipFile(wheel).namelist()
+    top = {name.split("/")[0] for name in names}
+    assert all(name.startswith("gforce") for name in top), sorted(top)
+    assert "gforce/systems/regen.py" in names and "gforce/editor/commands.py" in names
     zipfile.ZipFile(wheel).extractall(site)
     probe = (
-        "import game.resources as r;"
+        "import gforce.resources as r;"
         "print(r.default_track().is_file(), len(r.shipped_tracks()),"
-        " 'void main' in r.shader_source('track.vert'))"
+        " 'void main' in r.shader_source('track.vert'), r.__file__.startswith(%r))" % str(site)
     )
     env = dict(os.environ, PYTHONPATH=str(site))
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                          cwd=tmp_path, env=env, timeout=60)  # fmt: skip
-    assert out.stdout.split() == ["True", str(len(TRACKS)), "True"], out.stderr
+    assert out.stdout.split() == ["True", str(len(TRACKS)), "True", "True"], out.stderr

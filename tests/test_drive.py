@@ -10,14 +10,14 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from game.drive import DT, TRACE_HEADER, default_time_limit, run_drive
-from game.physics.autopilot import Autopilot
-from game.physics.car import new_car, step
-from game.physics.world import World
-from game.race import Race
-from game.track.build import TrackGeometry
-from game.track.trackfile import load_track, save_track
-from game.track.verify import check_track
+from gforce.drive import DT, TRACE_HEADER, default_time_limit, run_drive
+from gforce.physics.autopilot import Autopilot
+from gforce.physics.car import new_car, step
+from gforce.physics.world import World
+from gforce.race import Race
+from gforce.track.build import TrackGeometry
+from gforce.track.trackfile import load_track, save_track
+from gforce.track.verify import check_track
 from tests import physics_tracks as pt
 from tests.track_strategies import any_tracks
 

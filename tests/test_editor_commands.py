@@ -9,7 +9,7 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from editor.commands import (
+from gforce.editor.commands import (
     AppendSegment,
     DeletePoint,
     EditRefused,
@@ -22,10 +22,10 @@ from editor.commands import (
     ToggleClosed,
     insert_after,
 )
-from editor.continuity import MIN_HANDLE, bend_deg
-from editor.stack import CommandStack
-from game.track.model import MAX_ORDER, Track, TrackPoint
-from game.track.validate import validate
+from gforce.editor.continuity import MIN_HANDLE, bend_deg
+from gforce.editor.stack import CommandStack
+from gforce.track.model import MAX_ORDER, Track, TrackPoint
+from gforce.track.validate import validate
 from tests.track_strategies import any_tracks
 
 
@@ -797,8 +797,8 @@ def test_random_edits_keep_the_track_valid_and_undo_exactly(track, data):
 @given(st.one_of(tracks(), any_tracks), st.data())
 def test_the_quick_check_of_point_edits_agrees_with_validate(track, data):
     """check_points() (every drag frame) accepts exactly what validate() accepts."""
-    from editor.commands import check_points
-    from game.track.model import TrackError
+    from gforce.editor.commands import check_points
+    from gforce.track.model import TrackError
 
     picked = data.draw(st.sets(st.integers(0, len(track.points) - 1), min_size=1, max_size=3))
     for i in picked:
@@ -824,8 +824,8 @@ def test_the_quick_check_of_point_edits_agrees_with_validate(track, data):
 @given(st.one_of(tracks(), any_tracks), st.data())
 def test_rebuilding_what_commands_dirty_gives_the_full_build(track, data):
     """The dirty segments a command (or its undo) reports are all the geometry needs."""
-    from game.track.build import TrackGeometry
-    from game.track.model import TrackError
+    from gforce.track.build import TrackGeometry
+    from gforce.track.model import TrackError
 
     try:
         geom = TrackGeometry(track)

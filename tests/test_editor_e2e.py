@@ -23,16 +23,16 @@ import numpy as np  # noqa: E402
 import pygame  # noqa: E402
 import pytest  # noqa: E402
 
-from components.car import Car  # noqa: E402
-from editor.continuity import bend_deg  # noqa: E402
-from editor.picking import PICK_RADIUS_PX  # noqa: E402
-from game import resources  # noqa: E402
-from game.app import Game  # noqa: E402
-from game.context import EDITOR, RACE  # noqa: E402
-from game.session import AUTOSAVE_SECONDS, Session, read_recovery, recovery_path  # noqa: E402
-from game.track.model import Track  # noqa: E402
-from game.track.trackfile import dumps_track, load_track  # noqa: E402
-from game.track.validate import validate  # noqa: E402
+from gforce.components.car import Car  # noqa: E402
+from gforce.editor.continuity import bend_deg  # noqa: E402
+from gforce.editor.picking import PICK_RADIUS_PX  # noqa: E402
+from gforce import resources  # noqa: E402
+from gforce.app import Game  # noqa: E402
+from gforce.context import EDITOR, RACE  # noqa: E402
+from gforce.session import AUTOSAVE_SECONDS, Session, read_recovery, recovery_path  # noqa: E402
+from gforce.track.model import Track  # noqa: E402
+from gforce.track.trackfile import dumps_track, load_track  # noqa: E402
+from gforce.track.validate import validate  # noqa: E402
 
 SIZE = (960, 540)
 DT = 1.0 / 60.0
@@ -166,7 +166,7 @@ class App:
 
     def pickable(self, kinds=("handle", "joint", "end", "inner"), margin: float = 60.0):
         """Points drawn well inside the window with no other marker within the pick radius."""
-        from systems.regen import point_kinds
+        from gforce.systems.regen import point_kinds
 
         pts = np.array([p.pos for p in self.track.points])
         px, in_front = self.ctx.camera.project(pts)
@@ -412,7 +412,7 @@ def test_dragging_empty_space_pans_and_right_drag_orbits_without_editing(default
 
 # --- keys on the selection ------------------------------------------------------------------
 def test_holding_d_rolls_at_the_roll_rate_in_one_undo_step(default):
-    from editor.tool import FAST, ROLL_RATE
+    from gforce.editor.tool import FAST, ROLL_RATE
 
     i = default.pickable(kinds=("joint",))[0]
     default.select(i)
@@ -431,7 +431,7 @@ def test_holding_d_rolls_at_the_roll_rate_in_one_undo_step(default):
 
 
 def test_w_and_s_change_the_width(default):
-    from editor.tool import WIDTH_RATE
+    from gforce.editor.tool import WIDTH_RATE
 
     i = default.pickable(kinds=("joint",))[0]
     default.select(i)
@@ -837,7 +837,7 @@ def test_a_recovery_can_be_discarded(app):
 
 # --- menu and help --------------------------------------------------------------------------
 def test_f1_toggles_the_keys_and_esc_closes_them(default):
-    from systems.hud import EDITOR_KEYS
+    from gforce.systems.hud import EDITOR_KEYS
 
     default.tap("f1")
     assert default.game.systems["hud"].hud.help == EDITOR_KEYS
@@ -971,7 +971,7 @@ def test_a_scripted_session_gives_the_saved_file_it_should(app):
 def test_a_drag_the_generator_cannot_build_stops_at_the_last_good_place(default):
     """Pulling a handle of the climb to the bridge back past its joint would make the
     circuit come back upside down: the drag stops where the track last built."""
-    from game.track.build import TrackGeometry
+    from gforce.track.build import TrackGeometry
 
     track, handle = default.track, 49
     original = track.copy()

@@ -11,9 +11,9 @@ import numpy as np
 import pygltflib
 import pytest
 
-from game.track.build import TrackGeometry
-from game.track.design import from_parametric
-from game.track.export import export_arrays, export_track, texture_tile
+from gforce.track.build import TrackGeometry
+from gforce.track.design import from_parametric
+from gforce.track.export import export_arrays, export_track, texture_tile
 
 ROOT = Path(__file__).resolve().parents[1]
 CHECKER = ROOT / "tools" / "check_exports.py"

@@ -19,7 +19,7 @@ def run_game(tmp_path, *args):
     env = dict(os.environ, SDL_VIDEODRIVER="offscreen", PYOPENGL_PLATFORM="egl",
                SDL_AUDIODRIVER="dummy", GFORCE_DATA_DIR=str(tmp_path / "data"),
                PYTHONPATH=str(ROOT))  # fmt: skip
-    return subprocess.run([sys.executable, "-m", "game", *args], env=env, cwd=ROOT,
+    return subprocess.run([sys.executable, "-m", "gforce", *args], env=env, cwd=ROOT,
                           capture_output=True, text=True, timeout=300)  # fmt: skip
 
 
@@ -94,7 +94,7 @@ def test_no_display_is_one_line_and_exit_1(tmp_path):
     env = {k: v for k, v in os.environ.items()
            if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER", "PYOPENGL_PLATFORM")}
     env.update(PYTHONPATH=str(ROOT), GFORCE_DATA_DIR=str(tmp_path), SDL_AUDIODRIVER="dummy")
-    res = subprocess.run([sys.executable, "-m", "game"], env=env, cwd=ROOT, capture_output=True,
+    res = subprocess.run([sys.executable, "-m", "gforce"], env=env, cwd=ROOT, capture_output=True,
                          text=True, timeout=120)  # fmt: skip
     assert res.returncode == 1
     assert res.stderr.strip().splitlines() == [

@@ -7,13 +7,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from game.track import bezier
-from game.track.build import TrackGeometry
-from game.track.design import from_hermite, from_parametric
-from game.track.model import Track, TrackError, TrackPoint
-from game.track.sampling import sample_segment
-from game.track.sweep import RING
-from game.track.verify import check_folds, check_level, check_smooth, check_solid, check_track
+from gforce.track import bezier
+from gforce.track.build import TrackGeometry
+from gforce.track.design import from_hermite, from_parametric
+from gforce.track.model import Track, TrackError, TrackPoint
+from gforce.track.sampling import sample_segment
+from gforce.track.sweep import RING
+from gforce.track.verify import check_folds, check_level, check_smooth, check_solid, check_track
 from tests.track_strategies import any_tracks, closed_tracks, loop_tracks, open_tracks
 
 SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))

@@ -9,12 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from game.physics import collision as col
-from game.physics import spatial
-from game.physics.autopilot import Autopilot
-from game.physics.car import CarParams, CarState, Controls, new_car, place, step
-from game.physics.spatial import ChunkIndex
-from game.physics.world import World
+from gforce.physics import collision as col
+from gforce.physics import spatial
+from gforce.physics.autopilot import Autopilot
+from gforce.physics.car import CarParams, CarState, Controls, new_car, place, step
+from gforce.physics.spatial import ChunkIndex
+from gforce.physics.world import World
 from tests import physics_tracks as pt
 
 DT = 1.0 / 120.0

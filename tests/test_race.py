@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from game.physics.car import Event, new_car
-from game.physics.world import World
-from game.race import MAX_STEP, Race, RecordStore, track_key
+from gforce.physics.car import Event, new_car
+from gforce.physics.world import World
+from gforce.race import MAX_STEP, Race, RecordStore, track_key
 from tests import physics_tracks as pt
 
 DT = 1.0 / 120.0

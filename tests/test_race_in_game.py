@@ -15,8 +15,8 @@ os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 @pytest.fixture
 def game(tmp_path, monkeypatch):
     monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path))
-    from game.app import Game
-    from game.session import Session
+    from gforce.app import Game
+    from gforce.session import Session
 
     g = Game(Session.open("tracks/loop.trk"), "race", (480, 270), offscreen=True,
              autopilot=True)  # fmt: skip
@@ -27,7 +27,7 @@ def game(tmp_path, monkeypatch):
 def car_state(g):
     import esper
 
-    from components.car import Car
+    from gforce.components.car import Car
 
     return next(iter(esper.get_component(Car)))[1].state
 
@@ -53,8 +53,8 @@ def test_countdown_holds_the_car_then_the_autopilot_reaches_a_checkpoint(game):
 
 def test_a_sprint_ends_standing_at_the_finish(tmp_path, monkeypatch):
     monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path))
-    from game.app import Game
-    from game.session import Session
+    from gforce.app import Game
+    from gforce.session import Session
 
     g = Game(Session.open("tracks/sprint.trk"), "race", (480, 270), offscreen=True,
              autopilot=True)  # fmt: skip
@@ -79,9 +79,9 @@ def test_hud_splits_compare_with_the_last_and_the_best_lap():
 
     import numpy as np
 
-    from game.gfx.scene import Hud
-    from game.race import Lap
-    from systems.race import race_hud
+    from gforce.gfx.scene import Hud
+    from gforce.race import Lap
+    from gforce.systems.race import race_hud
 
     race = SimpleNamespace(
         closed=True, lap_number=3, phase="racing", lap_time=25.0, countdown_number=0,

@@ -18,13 +18,13 @@ import numpy as np  # noqa: E402
 import pygame  # noqa: E402
 import pytest  # noqa: E402
 
-from game.gfx import mat, scene  # noqa: E402
-from game.gfx.camera import Camera, ChaseCamera, OrbitCamera  # noqa: E402
-from game.gfx.car_model import build_car  # noqa: E402
-from game.gfx.textures import checker_image, road_image  # noqa: E402
-from game.track.build import TrackGeometry  # noqa: E402
-from game.track.design import from_parametric  # noqa: E402
-from game.track.model import Track  # noqa: E402
+from gforce.gfx import mat, scene  # noqa: E402
+from gforce.gfx.camera import Camera, ChaseCamera, OrbitCamera  # noqa: E402
+from gforce.gfx.car_model import build_car  # noqa: E402
+from gforce.gfx.textures import checker_image, road_image  # noqa: E402
+from gforce.track.build import TrackGeometry  # noqa: E402
+from gforce.track.design import from_parametric  # noqa: E402
+from gforce.track.model import Track  # noqa: E402
 
 SIZE = (640, 360)
 
@@ -43,8 +43,8 @@ def oval() -> Track:
 
 @pytest.fixture(scope="module")
 def gfx():
-    from game.gfx.renderer import Renderer
-    from game.window import Window
+    from gforce.gfx.renderer import Renderer
+    from gforce.window import Window
 
     win = Window(size=SIZE, offscreen=True)
     renderer = Renderer(win)

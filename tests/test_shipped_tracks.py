@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from game.track.build import TrackGeometry
-from game.track.frames import SIN45
-from game.track.trackfile import dumps_track, load_track
-from game.track.verify import check_track
+from gforce.track.build import TrackGeometry
+from gforce.track.frames import SIN45
+from gforce.track.trackfile import dumps_track, load_track
+from gforce.track.verify import check_track
 
 ROOT = Path(__file__).resolve().parent.parent
 TRACKS = ROOT / "tracks"

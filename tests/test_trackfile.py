@@ -12,9 +12,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from game.track import trackfile
-from game.track.model import MAX_POINTS, Track, TrackError, TrackPoint
-from game.track.trackfile import (
+from gforce.track import trackfile
+from gforce.track.model import MAX_POINTS, Track, TrackError, TrackPoint
+from gforce.track.trackfile import (
     MAX_FILE_BYTES,
     dumps_track,
     load_track,
@@ -22,7 +22,7 @@ from game.track.trackfile import (
     loads_track,
     save_track,
 )
-from game.track.validate import clean_text, validate
+from gforce.track.validate import clean_text, validate
 
 SRC = "t.trk"
 

@@ -8,8 +8,8 @@ import time
 import numpy as np
 import pytest
 
-from game.track.model import MAX_POINTS, Track, TrackError, TrackPoint
-from game.track.validate import clean_text, show, validate
+from gforce.track.model import MAX_POINTS, Track, TrackError, TrackPoint
+from gforce.track.validate import clean_text, show, validate
 
 
 def make(points, segments, closed=False, checkpoints=(), name="Test") -> Track:

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
-from game.track.design import from_hermite, from_parametric
-from game.track.model import Track, TrackPoint
+from gforce.track.design import from_hermite, from_parametric
+from gforce.track.model import Track, TrackPoint
 
 
 def elevate(ctrl: np.ndarray, order: int) -> np.ndarray:

@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from game.track.build import TrackGeometry
-from game.track.model import Track, TrackPoint
-from game.track.trackfile import dumps_track, save_track
-from game.track.verify import check_track
+from gforce.track.build import TrackGeometry
+from gforce.track.model import Track, TrackPoint
+from gforce.track.trackfile import dumps_track, save_track
+from gforce.track.verify import check_track
 
 ROOT = Path(__file__).resolve().parent.parent
 DECK = 0.6  # road surface to the deck's underside (game/track/sweep.py)

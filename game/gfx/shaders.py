@@ -26,7 +26,7 @@ def load_source(name: str, _seen: tuple[str, ...] = ()) -> str:
     if name in _seen:
         raise ShaderError(f"{name}: recursive #include")
     try:
-        text = resources.files("shaders").joinpath(name).read_text(encoding="utf-8")
+        text = resources.files("gforce.shaders").joinpath(name).read_text(encoding="utf-8")
     except FileNotFoundError as exc:
         raise ShaderError(f"{name}: no such shader in the shaders package") from exc
     return _INCLUDE.sub(lambda m: load_source(m.group(1), _seen + (name,)), text)

@@ -14,7 +14,7 @@ from bisect import bisect_right
 
 import numpy as np
 
-from game.track.build import TrackGeometry
+from gforce.track.build import TrackGeometry
 
 from .car import CarParams, CarState, Controls
 from .trackline import TrackLine

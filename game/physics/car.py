@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from game.track.sweep import ROAD, WALL
+from gforce.track.sweep import ROAD, WALL
 
 from . import collision as col
 from .world import World

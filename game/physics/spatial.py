@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from game.track.build import TrackGeometry
-from game.track.chunks import Chunk
-from game.track.sweep import TRIS_PER_INTERVAL
+from gforce.track.build import TrackGeometry
+from gforce.track.chunks import Chunk
+from gforce.track.sweep import TRIS_PER_INTERVAL
 
 from . import collision
 

@@ -12,7 +12,7 @@ from bisect import bisect_right
 
 import numpy as np
 
-from game.track.build import Centerline, TrackGeometry
+from gforce.track.build import Centerline, TrackGeometry
 
 BACK = 12.0  # m the projection window reaches behind the previous s ...
 AHEAD = 24.0  # ... and ahead of it (a car at 10× top speed moves 6 m per step)

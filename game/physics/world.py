@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from game.track.build import TrackGeometry
+from gforce.track.build import TrackGeometry
 
 from .spatial import ChunkIndex
 from .trackline import TrackLine

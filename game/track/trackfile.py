@@ -19,8 +19,8 @@ import stat
 from pathlib import Path
 from typing import NoReturn
 
-from game.track.model import MAX_POINTS, Track, TrackError, TrackPoint
-from game.track.validate import POINT_KEYS, TRACK_KEYS, clean_text, show, validate
+from gforce.track.model import MAX_POINTS, Track, TrackError, TrackPoint
+from gforce.track.validate import POINT_KEYS, TRACK_KEYS, clean_text, show, validate
 
 FORMAT = "gforce-track"
 VERSION = 1

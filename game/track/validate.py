@@ -13,7 +13,7 @@ from typing import NoReturn
 
 import numpy as np
 
-from game.track.model import (
+from gforce.track.model import (
     G1_TOLERANCE_DEG,
     MAX_COORD,
     MAX_ORDER,
