@@ -1,17 +1,16 @@
-"""Where the shipped data (tracks, shaders) and the user's own files live.
+"""Where the shipped data lives: the tracks and shaders that come with the game.
 
-Shipped files are package data of the `tracks` and `shaders` packages, so they are found the
-same way from a source checkout and from an installed wheel. User files go to the platform's
-user data folder (platformdirs), overridable with GFORCE_DATA_DIR for tests.
+Shipped files are package data of `gforce.tracks` and `gforce.shaders`, so they are found the
+same way from a source checkout and from an installed wheel. The user's own folders are named
+by gforce.files alone (re-exported here for older callers).
 """
 
 from __future__ import annotations
 
-import os
 from importlib import resources
 from pathlib import Path
 
-APP_NAME = "gforce"
+from . import files
 
 
 def shipped_tracks_dir() -> Path:
@@ -30,14 +29,6 @@ def shader_source(name: str) -> str:
     return resources.files("gforce.shaders").joinpath(name).read_text(encoding="utf-8")
 
 
-def user_data_dir() -> Path:
-    override = os.environ.get("GFORCE_DATA_DIR")
-    if override:
-        return Path(override)
-    from platformdirs import user_data_dir as _user_data_dir
-
-    return Path(_user_data_dir(APP_NAME, appauthor=False))
-
-
-def user_tracks_dir() -> Path:
-    return user_data_dir() / "tracks"
+# The user's folders are named in one place, gforce.files; these names stay for old callers.
+user_data_dir = files.user_data_dir
+user_tracks_dir = files.user_tracks_dir
