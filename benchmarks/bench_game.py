@@ -30,9 +30,9 @@ ENV = dict(os.environ, SDL_VIDEODRIVER="offscreen", PYOPENGL_PLATFORM="egl",
 BARE_WINDOW = """
 import sys, time, json
 sys.path.insert(0, %r)
-from gforce.window import Window
+from gforce.window import open_window
 from OpenGL import GL
-w = Window(size=(1280, 720), offscreen=True)
+w = open_window((1280, 720), offscreen=True)
 times = []
 last = time.perf_counter()
 for i in range(600):

@@ -21,7 +21,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from gforce.window import Window  # noqa: E402
+from gforce.window import open_window  # noqa: E402
 
 TARGET_MEDIAN, TARGET_P99 = 16.7, 25.0
 SPEED = 50.0  # m/s along the centre line
@@ -75,7 +75,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     w, h = (int(v) for v in args.size.lower().split("x"))
 
-    win = Window(size=(w, h), offscreen=True, samples=args.samples)
+    win = open_window((w, h), offscreen=True, samples=args.samples)
     from OpenGL import GL
 
     from gforce.gfx import mat, scene

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gforce.components.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
+from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
 from gforce.track.model import MAX_WIDTH, MIN_WIDTH
 
 from .commands import (

@@ -87,7 +87,7 @@ class Game:
     def __init__(self, session: Session, mode: str = RACE, size=(1280, 720), fullscreen=False,
                  offscreen=False, autopilot=False):  # fmt: skip
         from .gfx.renderer import Renderer
-        from .window import Window
+        from .window import open_window as Window
 
         self.window = Window(size=size, fullscreen=fullscreen, offscreen=offscreen,
                              title=session.title(), vsync=not offscreen)  # fmt: skip

@@ -7,7 +7,7 @@ import time
 
 import esper
 
-from gforce.components.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
+from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
 from gforce.editor.commands import Command
 
 COMMAND_EVENT = "command"

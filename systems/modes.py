@@ -9,7 +9,7 @@ from pathlib import Path
 import esper
 import numpy as np
 
-from gforce.components.intents import Key, Quit, Resize
+from gforce.intents import Key, Quit, Resize
 from gforce import resources
 from gforce.context import EDITOR, RACE
 from gforce.session import clear_recovery, new_track, read_recovery, sanitize_name

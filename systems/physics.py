@@ -10,7 +10,7 @@ from __future__ import annotations
 import esper
 
 from gforce.components.car import Car
-from gforce.components.intents import Key
+from gforce.intents import Key
 from gforce.context import DT, RACE
 from gforce.physics.car import Controls, step
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import esper
 
-from gforce.components.intents import Key, PointerDown, PointerMove, Quit, Resize
+from gforce.intents import Key, PointerDown, PointerMove, Quit, Resize
 
 Callback = Callable[[], None] | None
 MENU_HALF_WIDTH = 320  # pixels at 720 px height: clicks further aside miss the menu

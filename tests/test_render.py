@@ -44,9 +44,9 @@ def oval() -> Track:
 @pytest.fixture(scope="module")
 def gfx():
     from gforce.gfx.renderer import Renderer
-    from gforce.window import Window
+    from gforce.window import open_window
 
-    win = Window(size=SIZE, offscreen=True)
+    win = open_window(SIZE, offscreen=True)
     renderer = Renderer(win)
     geom = TrackGeometry(oval())
     renderer.set_track(geom)
