@@ -1,4 +1,8 @@
-"""`gforce drive`: the autopilot races a track headless, as fast as the CPU allows (SPEC §4)."""
+"""`gforce drive`: the autopilot races a track headless, as fast as the CPU allows.
+
+A thin loop over the game's own race simulation (`gforce.sim.RaceSim`), with no countdown:
+the times are the ones the game's autopilot gets.
+"""
 
 from __future__ import annotations
 
@@ -8,16 +12,22 @@ import sys
 import time
 from typing import TextIO
 
-from gforce.physics.autopilot import Autopilot
-from gforce.physics.car import new_car, step
-from gforce.physics.world import World
-from gforce.race import Race, RaceEvent
+from gforce.race import (
+    CarReset,
+    CheckpointPassed,
+    GatePassed,
+    LapCompleted,
+    RaceEvent,
+    RecordsNotSaved,
+    SprintFinished,
+)
+from gforce.sim import DT, RaceSim
 from gforce.track.build import TrackGeometry
 from gforce.track.model import TrackError
 from gforce.track.trackfile import load_track
 
-DT = 1.0 / 120.0  # the game's physics rate
 TRACE_HEADER = "step,t,x,y,z,vx,vy,vz,ux,uy,uz,state\n"
+TRACE_BATCH = 4096  # rows kept in memory between writes
 
 
 def default_time_limit(length: float, laps: int) -> float:
@@ -25,12 +35,16 @@ def default_time_limit(length: float, laps: int) -> float:
     return 60.0 + laps * max(120.0, length / 4.0)
 
 
+class _TraceFailed(Exception):
+    """The trace file could not be written: carries the one line to print."""
+
+
 def run_drive(track_path: str | os.PathLike, laps: int = 1, boost: bool = False,
               json_out: bool = False, trace_path: str | os.PathLike | None = None,
               max_sim_seconds: float | None = None, out: TextIO | None = None,
               err: TextIO | None = None) -> int:  # fmt: skip
-    """Drive the track; returns the exit code: 0 completed, 1 bad input or not completed
-    (one line on stderr)."""
+    """Drive the track; returns the exit code: 0 completed, 1 bad input, a trace that could
+    not be written or not completed (one line on stderr)."""
     out = out or sys.stdout
     err = err or sys.stderr
     try:
@@ -42,10 +56,11 @@ def run_drive(track_path: str | os.PathLike, laps: int = 1, boost: bool = False,
     if laps < 1:
         print(f"drive: --laps must be at least 1, got {laps}", file=err)
         return 1
-    world = World(geom)
-    race = Race(geom, laps=laps, countdown=0.0, line=world.line)
-    car = new_car(world, 0.0)
-    pilot = Autopilot(geom, boost=boost, params=car.params)
+    try:
+        sim = RaceSim(geom, laps=laps, countdown=0.0, autopilot=True, boost=boost)
+    except TrackError as e:  # a road too short to race on
+        print(f"{_shown(track_path)}: {e}", file=err)
+        return 1
     laps_wanted = laps if geom.closed else 1
     limit = (
         max_sim_seconds
@@ -53,82 +68,114 @@ def run_drive(track_path: str | os.PathLike, laps: int = 1, boost: bool = False,
         else default_time_limit(geom.length, laps_wanted)
     )
     try:
-        trace = open(trace_path, "w", encoding="utf-8", newline="") if trace_path else None
-    except OSError as e:
-        print(f"{os.fsdecode(trace_path)}: cannot write the trace: {e.strerror or e}", file=err)
+        trace = _Trace(trace_path) if trace_path is not None else None
+    except _TraceFailed as e:
+        print(e, file=err)
         return 1
     if not json_out:
         kind = "circuit" if geom.closed else "sprint"
-        gates = race.checkpoints
+        gates = sim.race.checkpoints
         print(f"{track.name}: {kind}, {geom.length:.1f} m, {gates} checkpoint"
               f"{'' if gates == 1 else 's'}", file=out)  # fmt: skip
-    steps = falls = resets = 0
-    rows: list[str] = [TRACE_HEADER]
     started = time.perf_counter()
     try:
-        while not race.finished and steps * DT < limit:
-            events = step(car, pilot.controls(car), world, DT)
-            steps += 1
-            reset = False
-            for e in events:
-                if e.kind == "fall":
-                    falls += 1
-                elif e.kind == "reset":
-                    resets += 1
-                    reset = True
-            happened = race.update(car, events, DT)
-            if trace:
-                rows.append(_trace_row(steps, car, reset))
-                if len(rows) >= 4096:
-                    trace.write("".join(rows))
-                    rows.clear()
+        while not sim.finished and sim.steps * DT < limit:
+            events = sim.step()
+            if trace is not None:
+                trace.row(sim, any(isinstance(ev, CarReset) for ev in events))
             if not json_out:
-                for ev in happened:
-                    _report(ev, race, out)
-        if trace:
-            trace.write("".join(rows))
-    finally:
-        if trace:
+                for ev in events:
+                    _report(ev, out)
+        if trace is not None:
             trace.close()
+    except _TraceFailed as e:
+        trace.abandon()
+        print(e, file=err)
+        return 1
     wall = time.perf_counter() - started
-    sim = steps * DT
-    completed = race.finished
+    steps = sim.steps
+    simulated = steps * DT
+    completed = sim.finished
     if json_out:
         doc = {"track": track.name, "completed": completed,
-               "laps": [{"time": lap.time, "splits": lap.splits} for lap in race.laps],
-               "falls": falls, "resets": resets, "steps": steps, "sim_seconds": sim,
-               "wall_seconds": wall}  # fmt: skip
+               "laps": [{"time": lap.time, "splits": lap.splits} for lap in sim.race.laps],
+               "falls": sim.falls, "resets": sim.resets, "steps": steps,
+               "sim_seconds": simulated, "wall_seconds": wall}  # fmt: skip
         print(json.dumps(doc), file=out)
     else:
-        ratio = f", {sim / wall:.0f}× real time" if wall > 0 else ""
-        print(f"{'completed' if completed else 'not completed'}: {steps} steps, {sim:.2f} s "
-              f"simulated in {wall:.2f} s{ratio}; falls {falls}, resets {resets}",
-              file=out)  # fmt: skip
+        ratio = f", {simulated / wall:.0f}× real time" if wall > 0 else ""
+        print(f"{'completed' if completed else 'not completed'}: {steps} steps, "
+              f"{simulated:.2f} s simulated in {wall:.2f} s{ratio}; falls {sim.falls}, "
+              f"resets {sim.resets}", file=out)  # fmt: skip
     if not completed:
-        print(f"{os.fsdecode(track_path)}: the autopilot did not finish within {limit:.0f} s "
+        print(f"{_shown(track_path)}: the autopilot did not finish within {limit:.0f} s "
               "of simulated time", file=err)  # fmt: skip
         return 1
     return 0
 
 
-def _trace_row(n: int, car, reset: bool) -> str:
-    values = [n * DT, *car.position.tolist(), *car.velocity.tolist(), *car.up.tolist()]
-    state = "reset" if reset else car.mode
-    return f"{n}," + ",".join(map(repr, values)) + f",{state}\n"
+class _Trace:
+    """The per-step CSV trace, written in batches; every OSError becomes one line naming
+    the file."""
+
+    def __init__(self, path: str | os.PathLike):
+        self.name = _shown(path)
+        try:
+            self.file = open(path, "w", encoding="utf-8", newline="")  # noqa: SIM115
+        except OSError as e:
+            raise self._failed("cannot write the trace", e) from None
+        self.rows: list[str] = [TRACE_HEADER]
+
+    def row(self, sim: RaceSim, reset: bool) -> None:
+        car = sim.car
+        n = sim.steps
+        values = [n * DT, *car.position.tolist(), *car.velocity.tolist(), *car.up.tolist()]
+        state = "reset" if reset else car.mode
+        self.rows.append(f"{n}," + ",".join(map(repr, values)) + f",{state}\n")
+        if len(self.rows) >= TRACE_BATCH:
+            self._flush()
+
+    def close(self) -> None:
+        self._flush()
+        try:
+            self.file.close()
+        except OSError as e:
+            raise self._failed("cannot write the trace", e) from None
+
+    def abandon(self) -> None:
+        """After a failure: close without another error (the data is lost anyway)."""
+        try:
+            self.file.close()
+        except OSError:
+            pass
+
+    def _flush(self) -> None:
+        try:
+            self.file.write("".join(self.rows))
+        except OSError as e:
+            raise self._failed("cannot write the trace", e) from None
+        self.rows.clear()
+
+    def _failed(self, what: str, e: OSError) -> _TraceFailed:
+        return _TraceFailed(f"{self.name}: {what}: {e.strerror or e}")
 
 
-def _report(ev: RaceEvent, race: Race, out: TextIO) -> None:
-    if ev.kind == "checkpoint":
-        print(f"  lap {ev.lap} checkpoint {ev.gate + 1}: {clock(ev.time)}"
-              f"{_diffs(ev)}", file=out)  # fmt: skip
-    elif ev.kind in ("lap", "finish"):
-        what = f"lap {ev.lap}" if ev.kind == "lap" else "finish"
-        print(f"{what}: {clock(ev.time)}{_diffs(ev)}", file=out)
-    elif ev.kind == "reset":
-        print(f"  lap {ev.lap}: reset to the last checkpoint at {clock(ev.time)}", file=out)
+def _report(ev: RaceEvent, out: TextIO) -> None:
+    match ev:
+        case CheckpointPassed():
+            print(f"  lap {ev.lap} checkpoint {ev.gate + 1}: {clock(ev.time)}{_diffs(ev)}",
+                  file=out)  # fmt: skip
+        case LapCompleted():
+            print(f"lap {ev.lap}: {clock(ev.time)}{_diffs(ev)}", file=out)
+        case SprintFinished():
+            print(f"finish: {clock(ev.time)}{_diffs(ev)}", file=out)
+        case CarReset():
+            print(f"  lap {ev.lap}: reset to the last checkpoint at {clock(ev.time)}", file=out)
+        case RecordsNotSaved():
+            print(f"  {ev.message}", file=out)
 
 
-def _diffs(ev: RaceEvent) -> str:
+def _diffs(ev: GatePassed) -> str:
     parts = []
     if ev.diff_previous is not None:
         parts.append(f"{ev.diff_previous:+.3f} to the previous lap")
@@ -141,3 +188,11 @@ def clock(t: float) -> str:
     """m:ss.mmm, or s.mmm under a minute."""
     minutes, seconds = divmod(t, 60.0)
     return f"{int(minutes)}:{seconds:06.3f}" if minutes else f"{seconds:.3f}"
+
+
+def _shown(path: str | os.PathLike) -> str:
+    """A file name safe to print on a terminal: control characters and bytes that are not
+    UTF-8 are shown as escapes. (Private until a shared helper exists.)"""
+    text = os.fsencode(path).decode("utf-8", errors="backslashreplace")
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii")
+                   for c in text)  # fmt: skip

@@ -6,6 +6,9 @@ near its previous value (a window of arc length), so the road above or below a b
 other side of a loop are never confused with the road the car is on. A gate is passed when
 that progress moves forward across it, and only the next gate in order counts; a lap counts
 when its finish gate is reached with every checkpoint passed in order.
+
+What happens is reported as typed events (one frozen dataclass per kind, dispatched by type);
+each has a `name`, its kind in JSON output.
 """
 
 from __future__ import annotations
@@ -16,15 +19,15 @@ import math
 import os
 import re
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
+from enum import Enum
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import platformdirs
-
-from gforce.physics.car import CarState, Event, place
+from gforce.physics.car import CarState, Event
 from gforce.physics.trackline import TrackLine, joint_s
-from gforce.physics.world import World
 from gforce.track.build import TrackGeometry
 from gforce.track.model import Track, TrackError
 from gforce.track.trackfile import dumps_track
@@ -33,6 +36,12 @@ COUNTDOWN = 3.0  # seconds of 3-2-1 before the start
 MAX_STEP = 50.0  # m of progress in one update; more is a jump (a reset, a fall), not driving
 RECORDS_FORMAT = "gforce-records"
 RECORDS_VERSION = 1
+
+
+class RacePhase(Enum):
+    COUNTDOWN = "countdown"  # the car waits for the start signal
+    RACING = "racing"
+    FINISHED = "finished"  # the last lap or the sprint is done: the clock has stopped
 
 
 @dataclass
@@ -53,14 +62,80 @@ class Lap:
     splits: list[float]  # lap time at each checkpoint
 
 
-@dataclass
+# --- what the race announces ----------------------------------------------------------------
+@dataclass(frozen=True)
 class RaceEvent:
-    kind: str  # countdown, go, checkpoint, lap, finish, reset
-    time: float  # lap time (checkpoint, lap, finish), the countdown number, or 0
-    lap: int = 0  # 1-based lap the event belongs to
-    gate: int = -1
-    diff_previous: float | None = None  # to the same point of the previous lap
-    diff_best: float | None = None  # to the same point of the best lap
+    """Base of every race event; `name` is the event's kind in JSON and stats output."""
+
+    name: ClassVar[str] = "event"
+
+    def as_dict(self) -> dict[str, object]:
+        """{"kind": name, **fields}: the event as JSON output shows it."""
+        return {"kind": self.name, **asdict(self)}
+
+
+@dataclass(frozen=True)
+class CountdownTick(RaceEvent):
+    """The countdown shows a new number (2, then 1; 3 is shown from the start)."""
+
+    name: ClassVar[str] = "countdown"
+    number: int
+
+
+@dataclass(frozen=True)
+class Go(RaceEvent):
+    """The start signal: the clock starts and the car may move."""
+
+    name: ClassVar[str] = "go"
+    lap: int = 1
+
+
+@dataclass(frozen=True)
+class GatePassed(RaceEvent):
+    """Base of the three gate events: the lap time there and the differences to the same
+    point of the previous lap and of the best lap (None when there is none yet)."""
+
+    time: float  # lap time at the gate, interpolated inside the step that crossed it
+    lap: int  # 1-based lap the gate belongs to
+    gate: int  # the gate's index (the finish line is the last gate)
+    diff_previous: float | None = None
+    diff_best: float | None = None
+
+
+@dataclass(frozen=True)
+class CheckpointPassed(GatePassed):
+    name: ClassVar[str] = "checkpoint"
+
+
+@dataclass(frozen=True)
+class LapCompleted(GatePassed):
+    """A circuit's lap, the last one included."""
+
+    name: ClassVar[str] = "lap"
+
+
+@dataclass(frozen=True)
+class SprintFinished(GatePassed):
+    """An open track's finish line: the race is over."""
+
+    name: ClassVar[str] = "finish"
+
+
+@dataclass(frozen=True)
+class CarReset(RaceEvent):
+    """The car was put back at its last checkpoint (the R key, or after a fall)."""
+
+    name: ClassVar[str] = "reset"
+    time: float  # lap time when it happened
+    lap: int
+
+
+@dataclass(frozen=True)
+class RecordsNotSaved(RaceEvent):
+    """The best times could not be written; the race goes on. `message` is one line."""
+
+    name: ClassVar[str] = "records-not-saved"
+    message: str
 
 
 @dataclass
@@ -82,7 +157,7 @@ class Race:
         self._far = max(15.0, 1.5 * float(self.line.width.max()))
         self.store = store
         self.records = store.load() if store else Records()
-        self.phase = "countdown" if countdown > 0 else "racing"
+        self.phase = RacePhase.COUNTDOWN if countdown > 0 else RacePhase.RACING
         self.countdown_left = float(countdown)
         self.clock = 0.0  # race time since the start signal
         self.lap_start = 0.0
@@ -95,19 +170,26 @@ class Race:
     @property
     def running(self) -> bool:
         """True while the car may move: not during the countdown, not after the finish."""
-        return self.phase == "racing"
+        return self.phase is RacePhase.RACING
 
     @property
     def countdown_number(self) -> int:
-        return max(0, math.ceil(self.countdown_left)) if self.phase == "countdown" else 0
+        """3, 2, 1 during the countdown; 0 otherwise."""
+        if self.phase is not RacePhase.COUNTDOWN:
+            return 0
+        return max(0, math.ceil(self.countdown_left))
 
     @property
     def lap_time(self) -> float:
+        """The main timer: 0 during the countdown, the running lap's time while racing, and
+        the final lap's (or the sprint's) time once finished."""
+        if self.phase is RacePhase.FINISHED and self.laps:
+            return self.laps[-1].time
         return self.clock - self.lap_start
 
     @property
     def lap_number(self) -> int:
-        return len(self.laps) + (0 if self.phase == "finished" else 1)
+        return len(self.laps) + (0 if self.phase is RacePhase.FINISHED else 1)
 
     @property
     def best(self) -> Lap | None:
@@ -115,44 +197,39 @@ class Race:
 
     @property
     def finished(self) -> bool:
-        return self.phase == "finished"
+        return self.phase is RacePhase.FINISHED
 
     # --- updates ------------------------------------------------------------------------------
     def update(self, car: CarState, events: list[Event], dt: float) -> list[RaceEvent]:
-        """After each physics step (or each frame of the countdown): what happened."""
-        out: list[RaceEvent] = []
-        if self.phase == "countdown":
-            shown = self.countdown_number
-            self.countdown_left -= dt
-            if self.countdown_left <= 0.0:
-                self.phase = "racing"  # the clock starts at the signal, with the car
-                out.append(RaceEvent("go", 0.0, 1))
-            elif self.countdown_number < shown:
-                out.append(RaceEvent("countdown", float(self.countdown_number)))
-            return out
-        if self.phase == "finished":
-            return out
+        """After each physics step (or each step of the countdown): what happened."""
+        if self.phase is RacePhase.COUNTDOWN:
+            return self._count_down(dt)
+        if self.phase is RacePhase.FINISHED:
+            return []
         start = self.clock
         self.clock += dt
         if any(e.kind == "reset" for e in events):
             self.s = car.checkpoint_s
-            out.append(RaceEvent("reset", self.lap_time, self.lap_number))
-            return out
+            return [CarReset(self.lap_time, self.lap_number)]
         s_new, dist = self.line.project(car.position, self.s, beyond_ends=True)
         if dist > self._far and car.on_track:  # on another part of the track (fell off a bridge)
             self.s = car.s
-            return out
+            return []
         frac = self._crossing(self.s, s_new, self.gates[self.next_gate])
         self.s = s_new
-        if frac is not None:
-            out.append(self._pass(car, start + frac * dt))
-        return out
+        if frac is None:
+            return []
+        return self._pass(car, start + frac * dt)
 
-    def reset_to_last_checkpoint(self, car: CarState, world: World) -> RaceEvent:
-        """The R key: back to the last gate passed, facing forward, standing."""
-        place(car, world, car.checkpoint_s)
-        self.s = car.checkpoint_s
-        return RaceEvent("reset", self.lap_time, self.lap_number)
+    def _count_down(self, dt: float) -> list[RaceEvent]:
+        shown = self.countdown_number
+        self.countdown_left -= dt
+        if self.countdown_left <= 0.0:
+            self.phase = RacePhase.RACING  # the clock starts at the signal, with the car
+            return [Go()]
+        if self.countdown_number < shown:
+            return [CountdownTick(self.countdown_number)]
+        return []
 
     # --- rules --------------------------------------------------------------------------------
     def _crossing(self, s_old: float, s_new: float, gate: Gate) -> float | None:
@@ -168,7 +245,7 @@ class Race:
             return None
         return ahead / ds
 
-    def _pass(self, car: CarState, when: float) -> RaceEvent:
+    def _pass(self, car: CarState, when: float) -> list[RaceEvent]:
         gate = self.gates[self.next_gate]
         lap_time = when - self.lap_start
         number = len(self.laps) + 1
@@ -180,23 +257,28 @@ class Race:
             i = gate.index
             self.splits.append(lap_time)
             self.next_gate += 1
-            return RaceEvent("checkpoint", lap_time, number, i,
-                             _diff(lap_time, previous.splits, i) if previous else None,
-                             _diff(lap_time, best.splits, i) if best else None)  # fmt: skip
+            to_previous = _diff(lap_time, previous.splits, i) if previous else None
+            to_best = _diff(lap_time, best.splits, i) if best else None
+            return [CheckpointPassed(lap_time, number, i, to_previous, to_best)]
+        kind = LapCompleted if self.closed else SprintFinished
+        out: list[RaceEvent] = [kind(lap_time, number, gate.index,
+                                     lap_time - previous.time if previous else None,
+                                     lap_time - best.time if best else None)]  # fmt: skip
         lap = Lap(lap_time, list(self.splits))
-        event = RaceEvent("lap" if self.closed else "finish", lap_time, number, gate.index,
-                          lap_time - previous.time if previous else None,
-                          lap_time - best.time if best else None)  # fmt: skip
         self.laps.append(lap)
-        self._remember(lap)
         self.splits = []
         self.next_gate = 0
         self.lap_start = when
         if self.target_laps is not None and len(self.laps) >= self.target_laps:
-            self.phase = "finished"
-        return event
+            self.phase = RacePhase.FINISHED
+        failure = self._remember(lap)
+        if failure is not None:
+            out.append(RecordsNotSaved(failure))
+        return out
 
-    def _remember(self, lap: Lap) -> None:
+    def _remember(self, lap: Lap) -> str | None:
+        """Keep a new best lap and best splits; the store's one-line message when they could
+        not be written (a race never stops for a file)."""
         rec = self.records
         changed = False
         if rec.best_lap is None or lap.time < rec.best_lap.time:
@@ -208,8 +290,12 @@ class Race:
                 best[i] = t
                 changed = True
         rec.best_splits = best
-        if changed and self.store:
-            self.store.save(rec)
+        if not (changed and self.store):
+            return None
+        try:
+            return self.store.save(rec)
+        except OSError as e:  # a store that still raises: the same one line
+            return f"best times not saved: {e}"
 
 
 def _diff(t: float, splits: list[float], i: int) -> float | None:

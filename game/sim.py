@@ -1,0 +1,158 @@
+"""One race simulation: the car's physics, the race rules and the autopilot, advanced in fixed
+steps of 1/120 s. The game's physics system and `gforce drive` both step it, so the same
+inputs give the same race, bit for bit, in either.
+
+During the countdown the car waits (its state does not change and no physics step is taken),
+so a race with a countdown is the same race as one without, started later. After the finish a
+sprint's car stands on its finish line instead of rolling off the end of the road.
+"""
+
+from __future__ import annotations
+
+from gforce.physics.autopilot import Autopilot
+from gforce.physics.car import CarParams, CarState, Controls, new_car, place, step
+from gforce.physics.world import World
+from gforce.race import (
+    COUNTDOWN,
+    CarReset,
+    Race,
+    RaceEvent,
+    RecordsNotSaved,
+    RecordStore,
+    SprintFinished,
+)
+from gforce.track.build import TrackGeometry
+from gforce.track.model import TrackError
+
+DT = 1.0 / 120.0  # the fixed physics step, in seconds
+CAR_LENGTH = 4.3  # m, bumper to bumper: a shorter road has nothing to race on
+FINISH_STAND = 0.5  # m before its finish line where a finished sprint's car stands
+
+
+class RaceSim:
+    """A race on one track geometry.
+
+    `step(controls)` advances one fixed step and returns the race events of that step.
+    With `autopilot`, the autopilot drives (boosting if `boost`) and only the player's reset
+    (R) is taken from `controls`. `laps=None` races laps until the player stops (a sprint is
+    always one run). Best times are loaded from and saved to `store`; a store that cannot
+    write gives a `RecordsNotSaved` event (and `records_error`), never an exception.
+    """
+
+    def __init__(self, geom: TrackGeometry, *, laps: int | None = 1,
+                 countdown: float = COUNTDOWN, autopilot: bool = False, boost: bool = False,
+                 store: RecordStore | None = None, world: World | None = None,
+                 params: CarParams | None = None):  # fmt: skip
+        if geom.length < CAR_LENGTH:
+            raise TrackError(f"the track is {geom.length:.3g} m long, shorter than one car "
+                             f"({CAR_LENGTH} m): nothing to race")  # fmt: skip
+        if laps is not None and laps < 1:
+            raise ValueError(f"laps must be at least 1 (or None), got {laps}")
+        self.geom = geom
+        self.laps = laps
+        self.countdown = float(countdown)
+        self.autopilot = autopilot
+        self.boost = boost
+        self.store = store
+        self.params = params or CarParams()
+        self._world = world if world is not None else World(geom)
+        self._pilot: Autopilot | None = None
+        self.restart()
+
+    # --- state ---------------------------------------------------------------------------------
+    @property
+    def car(self) -> CarState:
+        """The car now (updated in place by every step)."""
+        return self._car
+
+    @property
+    def previous(self) -> CarState:
+        """The car one fixed step earlier: rendering interpolates from it to `car`."""
+        return self._previous
+
+    @property
+    def race(self) -> Race:
+        return self._race
+
+    @property
+    def world(self) -> World:
+        return self._world
+
+    @property
+    def steps(self) -> int:
+        """Physics steps the car has taken (the countdown and the time after the finish take
+        none), so `steps * DT` is the simulated driving time."""
+        return self._steps
+
+    @property
+    def finished(self) -> bool:
+        return self._race.finished
+
+    @property
+    def falls(self) -> int:
+        """Times the car fell off the track (and was put back)."""
+        return self._falls
+
+    @property
+    def resets(self) -> int:
+        """Times the car was put back at its last checkpoint: R, and after every fall."""
+        return self._resets
+
+    @property
+    def records_error(self) -> str | None:
+        """The last message of a failed records save, or None."""
+        return self._records_error
+
+    # --- lifecycle -----------------------------------------------------------------------------
+    def restart(self) -> None:
+        """A new race on the same track: the car back on the start line, the countdown again,
+        the best times kept."""
+        self._race = Race(self.geom, laps=self.laps, countdown=self.countdown, store=self.store,
+                          line=self._world.line)  # fmt: skip
+        self._car = new_car(self._world, 0.0, self.params)
+        self._previous = self._car.copy()
+        self._steps = self._falls = self._resets = 0
+        self._records_error: str | None = None
+        self.last_car_events: list = []  # the physics events of the last step (walls, landings)
+
+    def rebuild_world(self, store: RecordStore | None = None) -> None:
+        """After the geometry was re-meshed in place (an edit): the world's chunk index and
+        centre line and the autopilot's plan follow it, and the race restarts. An edited track
+        is a new track for the best times: `store` holds its records (None: none kept)."""
+        self._world.rebuild()
+        self._pilot = None
+        self.store = store
+        self.restart()
+
+    # --- one fixed step ------------------------------------------------------------------------
+    def step(self, controls: Controls | None = None) -> list[RaceEvent]:
+        """Advance one fixed step of DT seconds; returns what the race announced."""
+        car = self._car
+        self._previous = car.copy()
+        car_events = []
+        if self._race.running:  # the car waits for the start signal, and stops at the finish
+            car_events = step(car, self._controls_for(controls), self._world, DT)
+            self._steps += 1
+            self._falls += sum(1 for e in car_events if e.kind == "fall")
+        self.last_car_events = car_events
+        events = self._race.update(car, car_events, DT)
+        for ev in events:
+            if isinstance(ev, CarReset):
+                self._resets += 1
+            elif isinstance(ev, SprintFinished):
+                place(car, self._world, max(0.0, self._race.gates[-1].s - FINISH_STAND))
+                self._previous = car.copy()
+            elif isinstance(ev, RecordsNotSaved):
+                self._records_error = ev.message
+        return events
+
+    def _controls_for(self, controls: Controls | None) -> Controls:
+        if not self.autopilot:
+            return controls if controls is not None else Controls()
+        reset = controls is not None and controls.reset
+        if self._pilot is None:
+            self._pilot = Autopilot(self.geom, boost=self.boost, params=self.params)
+        self._pilot.boost = self.boost
+        c = self._pilot.controls(self._car)
+        c.reset = reset
+        return c
