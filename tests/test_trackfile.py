@@ -567,7 +567,7 @@ def test_failed_replace_keeps_the_old_file_and_no_temp_files(tmp_path, monkeypat
     monkeypatch.setattr(os, "replace", replace)
     changed = oval()
     changed.name = "Changed"
-    with pytest.raises(TrackError, match=r": cannot save: No space left on device$"):
+    with pytest.raises(TrackError, match=r": cannot save: no space left on the disk$"):
         save_track(changed, path)
     assert path.read_bytes() == before
     assert (tmp_path / "oval.trk.bak").read_bytes() == before

@@ -2,23 +2,20 @@
 
 Loading never shows a traceback and never hangs: the size and point limits are checked before
 parsing, JSON nesting is bounded, and every problem becomes one `TrackError` line
-`source: place: what`. Saving is atomic and keeps the previous file as `NAME.trk.bak`.
+`source: place: what`. Saving goes through gforce.files.write_atomic and keeps `NAME.trk.bak`.
 """
 
 from __future__ import annotations
 
 import codecs
-import contextlib
 import errno
 import json
 import os
 import re
-import secrets
-import shutil
 import stat
-from pathlib import Path
 from typing import NoReturn
 
+from gforce.files import WriteError, display_name, write_atomic
 from gforce.track.model import MAX_POINTS, Track, TrackError, TrackPoint
 from gforce.track.validate import POINT_KEYS, TRACK_KEYS, clean_text, show, validate
 
@@ -378,8 +375,11 @@ def dumps_track(track: Track) -> str:
 
 # --- saving ---------------------------------------------------------------------------------
 def save_track(track: Track, path: str | os.PathLike) -> None:
-    """Validates, then writes atomically, keeping the previous file as NAME.trk.bak."""
-    name = clean_text(os.fsdecode(path))
+    """Validates, then writes atomically (gforce.files.write_atomic), keeping the previous
+    file as NAME.trk.bak. Raises a one-line TrackError, "<file>: not saved: <why>" for a track
+    that is not valid or "<file>: cannot save: <reason>" when the file cannot be written (the
+    file is then unchanged)."""
+    name = display_name(path)
     try:
         validate(track)
         data = dumps_track(track).encode("utf-8")
@@ -388,73 +388,6 @@ def save_track(track: Track, path: str | os.PathLike) -> None:
     except UnicodeEncodeError:
         raise TrackError(f"{name}: not saved: text with an unpaired surrogate") from None
     try:
-        _write_atomic(_save_target(path), data)
-    except (OSError, ValueError) as e:
-        raise TrackError(f"{name}: cannot save: {_os_reason(e)}") from None
-
-
-def _save_target(path: str | os.PathLike) -> Path:
-    target = Path(os.fsdecode(path))
-    if target.is_symlink():  # write the file the link points to, keep the link
-        target = Path(os.path.realpath(target))
-    return target
-
-
-def _temp_name(target: Path, kind: str) -> Path:
-    return target.with_name(f".{target.name}.{secrets.token_hex(6)}.{kind}")
-
-
-def _write_atomic(target: Path, data: bytes) -> None:
-    target.parent.mkdir(parents=True, exist_ok=True)
-    old_mode = _existing_mode(target)
-    tmp = _temp_name(target, "tmp")
-    leftovers = [tmp]
-    try:
-        # 0o666 and the umask give the usual permissions of a new file (mkstemp would give 0600).
-        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
-        with open(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        if old_mode is not None:
-            os.chmod(tmp, old_mode)
-            bak_tmp = _temp_name(target, "bak")
-            leftovers.append(bak_tmp)
-            _copy_for_backup(target, bak_tmp)
-            # The old content stays at `target` until the final replace, and is at .bak after.
-            os.replace(bak_tmp, target.with_name(target.name + ".bak"))
-        os.replace(tmp, target)
-        _fsync_dir(target.parent)
-    finally:
-        for leftover in leftovers:  # already gone when the replaces succeeded
-            with contextlib.suppress(OSError):
-                os.unlink(leftover)
-
-
-def _existing_mode(target: Path) -> int | None:
-    try:
-        info = os.stat(target)
-    except FileNotFoundError:
-        return None
-    if stat.S_ISDIR(info.st_mode):
-        raise IsADirectoryError(errno.EISDIR, "is a directory")
-    return stat.S_IMODE(info.st_mode)
-
-
-def _copy_for_backup(target: Path, bak_tmp: Path) -> None:
-    try:
-        os.link(target, bak_tmp)  # instant, and the old inode is never modified afterwards
-    except OSError:  # file systems without hard links: a real copy
-        shutil.copyfile(target, bak_tmp)
-        with open(bak_tmp, "rb+") as f:
-            os.fsync(f.fileno())
-
-
-def _fsync_dir(directory: Path) -> None:
-    if os.name == "nt":  # Windows cannot open a directory for fsync; its rename is durable
-        return
-    fd = os.open(directory, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
+        write_atomic(path, data, backup=True)
+    except WriteError as e:
+        raise TrackError(f"{name}: cannot save: {e.reason}") from None
