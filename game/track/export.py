@@ -3,19 +3,19 @@
 The mesh files carry positions, outward normals and uv, where u runs across each face of the
 cross-section and v is the arc length divided by a texture tile length: 10 m on an open track;
 on a closed track the nearest length that fits a whole number of times into the lap, so a
-tiling texture meets itself at the start line without a seam. Every file is written atomically:
-a reader sees the old file or the new one, never half of one.
+tiling texture meets itself at the start line without a seam. Every file is written atomically
+(gforce.files.write_atomic): a reader sees the old file or the new one, never half of one.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import secrets
 from pathlib import Path
 
 import numpy as np
 import pygltflib
+from gforce.files import write_atomic
 
 from .build import Centerline, TrackGeometry
 
@@ -84,22 +84,6 @@ def _tiled_uv(uv: np.ndarray, tile: float) -> np.ndarray:
     out = uv.astype(np.float64)
     out[:, 1] /= tile
     return out.astype(np.float32)
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    """Write beside the target, then rename over it: no reader ever sees a partial file."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    # os.open with 0o666 lets the umask pick the mode, as a plain open() would
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 # --- .obj ----------------------------------------------------------------------------------------
@@ -206,7 +190,9 @@ def centerline_text(cl: Centerline) -> str:
 def export_track(geom: TrackGeometry, path: str | os.PathLike) -> None:
     """Write the track to path; the suffix picks the format: .obj, .glb or .json (centre line).
 
-    Raises ValueError("unknown export format ...") for any other suffix, before writing.
+    Raises ValueError("unknown export format ...") for any other suffix, before writing, and
+    gforce.files.WriteError (an OSError, one line) when the file cannot be written; the file
+    is then unchanged.
     """
     path = Path(path)
     suffix = path.suffix.lower()
@@ -219,4 +205,4 @@ def export_track(geom: TrackGeometry, path: str | os.PathLike) -> None:
     else:
         shown = suffix or "(no suffix)"
         raise ValueError(f"unknown export format {shown!r} for {path}: use .obj, .glb or .json")
-    _write_atomic(path, data)
+    write_atomic(path, data)
