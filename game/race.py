@@ -16,16 +16,14 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import re
-import tempfile
 from dataclasses import asdict, dataclass, field
 from enum import Enum
 from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
-import platformdirs
+from gforce.files import WriteError, display_name, user_records_dir, write_atomic
 from gforce.physics.car import CarState, Event
 from gforce.physics.trackline import TrackLine, joint_s
 from gforce.track.build import TrackGeometry
@@ -322,12 +320,6 @@ def make_gates(geom: TrackGeometry, line: TrackLine) -> list[Gate]:
 
 
 # --- best times on disk ---------------------------------------------------------------------
-def data_dir() -> Path:
-    """The user's data folder (GFORCE_DATA_DIR overrides it, for tests)."""
-    override = os.environ.get("GFORCE_DATA_DIR")
-    return Path(override) if override else Path(platformdirs.user_data_dir("gforce"))
-
-
 def track_key(track: Track) -> str:
     """A file name for a track's records: its name, and a hash of its canonical content and
     its name (so an edited track starts with fresh records)."""
@@ -342,11 +334,12 @@ def track_key(track: Track) -> str:
 
 
 class RecordStore:
-    """Best lap and best splits of one track, as JSON in <data dir>/records/."""
+    """Best lap and best splits of one track, as JSON in the user's records folder
+    (gforce.files.user_records_dir), one file per track."""
 
     def __init__(self, track: Track, folder: Path | None = None):
         self.track_name = track.name
-        self.path = (folder or data_dir() / "records") / f"{track_key(track)}.json"
+        self.path = (folder or user_records_dir()) / f"{track_key(track)}.json"
 
     def load(self) -> Records:
         """The stored records; a missing or unreadable file is no records, never an error."""
@@ -360,11 +353,13 @@ class RecordStore:
                 lap = Lap(_time(best["time"]), [_time(t) for t in best["splits"]])
             splits = [None if t is None else _time(t) for t in doc.get("best_splits", [])]
             return Records(lap, splits)
-        except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        except (OSError, ValueError, TypeError, KeyError, AttributeError, RecursionError):
             return Records()
 
-    def save(self, records: Records) -> None:
-        """Written atomically: a crash leaves the old file or the new one, never half."""
+    def save(self, records: Records) -> str | None:
+        """Write the records atomically (a crash leaves the old file or the new one). Never
+        raises: returns None when saved, else one line saying what was not saved and why, for
+        the status line (a race never stops because a file could not be written)."""
         doc = {
             "format": RECORDS_FORMAT,
             "version": RECORDS_VERSION,
@@ -373,15 +368,13 @@ class RecordStore:
             {"time": records.best_lap.time, "splits": records.best_lap.splits},
             "best_splits": records.best_splits,
         }  # fmt: skip
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".records-", dir=self.path.parent)
         try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                json.dump(doc, f, indent=1)
-            os.replace(tmp, self.path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+            write_atomic(self.path, json.dumps(doc, indent=1, allow_nan=False) + "\n")
+        except WriteError as err:
+            return f"best times not saved: {display_name(self.path.name)}: {err.reason}"
+        except (ValueError, TypeError) as err:  # a time that is not a number cannot be stored
+            return f"best times not saved: {display_name(str(err))}"
+        return None
 
 
 def _time(value: object) -> float:
