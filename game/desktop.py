@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shlex
 import shutil
 import struct
 import subprocess
@@ -13,13 +12,20 @@ from pathlib import Path
 
 import numpy as np
 
+from .files import WriteError, display_name, os_reason, write_atomic
+
 ENTRY_NAME = "gforce.desktop"
 ICON_NAME = "gforce"
 ICON_SIZE = 256
 
 
 def data_home() -> Path:
-    return Path(os.environ.get("XDG_DATA_HOME") or Path.home() / ".local" / "share")
+    """$XDG_DATA_HOME when it is an absolute path (the XDG base directory spec says to ignore
+    a relative one), else ~/.local/share."""
+    configured = os.environ.get("XDG_DATA_HOME", "")
+    if configured and os.path.isabs(configured):
+        return Path(configured)
+    return Path.home() / ".local" / "share"
 
 
 def entry_path() -> Path:
@@ -41,9 +47,30 @@ def launch_command() -> list[str]:
     return [sys.executable, "-m", "gforce"]
 
 
+# Desktop Entry spec, "The Exec key": an argument holding one of these must be quoted.
+_RESERVED = frozenset(" \t\n\"'\\><~|&;$*?#()`")
+_ESCAPED_IN_QUOTES = frozenset('"`$\\')
+
+
+def exec_argument(arg: str) -> str:
+    """One Exec argument: quoted in double quotes when it holds a reserved character, with
+    `"`, backquote, `$` and backslash escaped inside; literal `%` doubled."""
+    if arg and not _RESERVED.intersection(arg):
+        return arg.replace("%", "%%")
+    inner = "".join("\\" + c if c in _ESCAPED_IN_QUOTES else c for c in arg)
+    return '"' + inner.replace("%", "%%") + '"'
+
+
+def string_value(text: str) -> str:
+    """A value of type string: backslash, newline, tab and carriage return escaped (the spec
+    applies this before the Exec quoting, so a quoted backslash is written as four)."""
+    return (text.replace("\\", "\\\\").replace("\n", "\\n").replace("\t", "\\t")
+            .replace("\r", "\\r"))  # fmt: skip
+
+
 def desktop_entry(command: list[str]) -> str:
-    # Exec quoting rules of the Desktop Entry spec are those of a shell for plain paths.
-    exec_line = " ".join(shlex.quote(c) for c in command).replace("%", "%%")
+    """The menu entry's text for a launcher command (argv)."""
+    exec_line = string_value(" ".join(exec_argument(c) for c in command))
     return "\n".join([
         "[Desktop Entry]",
         "Type=Application",
@@ -102,13 +129,6 @@ def png_bytes(rgba: np.ndarray) -> bytes:
             + chunk(b"IEND", b""))  # fmt: skip
 
 
-def _write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
-
-
 def _refresh_menu() -> None:
     tool = shutil.which("update-desktop-database")
     if tool:
@@ -116,14 +136,22 @@ def _refresh_menu() -> None:
 
 
 def install() -> int:
+    """Write the icon and the menu entry (atomically); 0, or 1 with one line on stderr."""
+    command = launch_command()
     try:
-        _write(icon_path(), png_bytes(icon_pixels()))
-        _write(entry_path(), desktop_entry(launch_command()).encode("utf-8"))
-    except OSError as err:
-        print(f"{err.filename or data_home()}: cannot write: {err.strerror}", file=sys.stderr)
+        entry = desktop_entry(command).encode("utf-8")
+    except UnicodeEncodeError:  # a desktop file is UTF-8: it cannot name a non-UTF-8 path
+        shown = display_name(command[0])
+        print(f"{shown}: cannot be named in a menu entry (not UTF-8)", file=sys.stderr)
+        return 1
+    try:
+        write_atomic(icon_path(), png_bytes(icon_pixels()))
+        write_atomic(entry_path(), entry)
+    except WriteError as err:
+        print(err, file=sys.stderr)
         return 1
     _refresh_menu()
-    print(f"installed {entry_path()} and {icon_path()}")
+    print(f"installed {display_name(entry_path())} and {display_name(icon_path())}")
     return 0
 
 
@@ -132,11 +160,11 @@ def uninstall() -> int:
     for path in (entry_path(), icon_path()):
         try:
             path.unlink()
-            removed.append(str(path))
+            removed.append(display_name(path))
         except FileNotFoundError:
             pass
         except OSError as err:
-            print(f"{path}: cannot remove: {err.strerror}", file=sys.stderr)
+            print(f"{display_name(path)}: cannot remove: {os_reason(err)}", file=sys.stderr)
             return 1
     _refresh_menu()
     print("removed " + (" and ".join(removed) if removed else "nothing (not installed)"))
