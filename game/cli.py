@@ -1,4 +1,4 @@
-"""The `gforce` command line (SPEC §4). Exit codes: 0 success, 1 bad input, 2 usage error.
+"""The `gforce` command line. Exit codes: 0 success, 1 bad input, 2 usage error.
 
 Heavy modules (pygame, OpenGL) are imported only by the commands that open a window, so
 `check`, `export` and `drive` run headless and start fast.
@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from importlib import metadata
 from pathlib import Path
 
 from . import resources
@@ -48,13 +49,29 @@ def _window_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--screenshot", metavar="FILE", help="save the last frame as PNG")
 
 
+COMMANDS = ("play", "edit", "check", "export", "drive", "install-desktop")
+TOP_LEVEL_FLAGS = ("-h", "--help", "--version")
+
+
+def version() -> str:
+    """The installed package's version (from its metadata, so it never disagrees with pip)."""
+    try:
+        return metadata.version("gforce")
+    except metadata.PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="gforce",
+        usage="%(prog)s [TRACK] [window options]\n       %(prog)s COMMAND ...",
         description="GForce: build Bezier race tracks and race them against the clock.",
+        epilog="With no command, gforce races: `gforce [TRACK] [window options]` is "
+        "`gforce play [TRACK] [window options]` (see `gforce play --help`).",
     )
-    sub = ap.add_subparsers(dest="command", metavar="COMMAND")
-    _window_options(sub.add_parser("play", help="race a track in the window"))
+    ap.add_argument("--version", action="version", version=f"%(prog)s {version()}")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", prog="gforce")
+    _window_options(sub.add_parser("play", help="race a track in the window (the default)"))
     _window_options(sub.add_parser("edit", help="open a track in the editor"))
     p = sub.add_parser("check", help="validate track files")
     p.add_argument("tracks", nargs="+", metavar="TRACK")
@@ -70,6 +87,22 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("install-desktop", help="add GForce to the desktop menu")
     p.add_argument("--uninstall", action="store_true", help="remove the menu entry and icon")
     return ap
+
+
+def with_default_command(argv: list[str]) -> list[str]:
+    """`play` when no command is given: nothing, window options first, or a track file first.
+
+    A first word that is neither a command nor a track (no .trk suffix, no such file) stays
+    as it is, so argparse reports it as an unknown command (exit 2) rather than a missing file.
+    """
+    if not argv:
+        return ["play"]
+    first = argv[0]
+    if first in COMMANDS or first in TOP_LEVEL_FLAGS:
+        return argv
+    if first.startswith("-") or first.lower().endswith(".trk") or Path(first).is_file():
+        return ["play", *argv]
+    return argv
 
 
 def cmd_check(paths: list[str]) -> int:
@@ -142,9 +175,7 @@ def cmd_window(args: argparse.Namespace, mode: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    argv = sys.argv[1:] if argv is None else argv
-    if not argv:
-        argv = ["play"]
+    argv = with_default_command(sys.argv[1:] if argv is None else list(argv))
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: 2 for usage errors, 0 for --help

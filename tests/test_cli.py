@@ -52,6 +52,58 @@ def test_usage_errors_exit_2():
     assert gforce("drive", "x.trk", "--laps", "zero").returncode == 2
 
 
+def test_version_comes_from_the_package_metadata():
+    from importlib.metadata import version
+
+    res = gforce("--version")
+    assert res.returncode == 0 and res.stdout.strip() == f"gforce {version('gforce')}"
+
+
+@pytest.mark.parametrize("argv, mode, track, size, frames", [
+    ([], "play", None, (1280, 720), None),
+    (["--size", "800x600"], "play", None, (800, 600), None),
+    (["--offscreen", "--frames", "3"], "play", None, (1280, 720), 3),
+    (["my track.trk", "--size", "640x360"], "play", "my track.trk", (640, 360), None),
+    (["edit", "x.trk", "--frames", "2"], "edit", "x.trk", (1280, 720), 2),
+])  # fmt: skip
+def test_window_options_work_without_a_command(monkeypatch, argv, mode, track, size, frames):
+    from gforce import cli
+
+    seen = []
+    monkeypatch.setattr(cli, "cmd_window", lambda args, m: seen.append((args, m)) or 0)
+    assert cli.main(argv) == 0
+    (args, got_mode), = seen
+    assert (got_mode, args.track, args.size, args.frames) == (mode, track, size, frames)
+
+
+def test_a_track_given_first_is_raced(tmp_path):
+    shot = tmp_path / "shot.png"
+    res = gforce(str(ROOT / "tracks" / "sprint.trk"), "--offscreen", "--size", "320x240",
+                 "--frames", "2", "--screenshot", str(shot),
+                 env={"SDL_VIDEODRIVER": "offscreen", "PYOPENGL_PLATFORM": "egl",
+                      "SDL_AUDIODRIVER": "dummy", "GFORCE_DATA_DIR": str(tmp_path)})  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    assert shot.read_bytes().startswith(b"\x89PNG")
+
+
+def test_bad_window_options_without_a_command_are_usage_errors_and_a_missing_track_is_1():
+    res = gforce("--size", "10x10")
+    assert res.returncode == 2 and "--size" in res.stderr and "Traceback" not in res.stderr
+    assert gforce("--frames", "0").returncode == 2
+    res = gforce("nowhere.trk", "--offscreen", "--frames", "1")
+    assert res.returncode == 1
+    assert res.stderr.strip().splitlines() == ["nowhere.trk: no such file"]
+
+
+def test_headless_commands_never_load_pygame_or_opengl():
+    track = str(ROOT / "tracks" / "sprint.trk")
+    probe = (f"import sys; from gforce.cli import main; code = main(['check', {track!r}]);"
+             "print(code, 'pygame' in sys.modules, 'OpenGL' in sys.modules)")  # fmt: skip
+    res = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         timeout=120)  # fmt: skip
+    assert res.stdout.split()[-3:] == ["0", "False", "False"], res.stderr
+
+
 def test_export_writes_all_three_formats_that_an_outside_checker_accepts(tmp_path):
     outs = []
     for track in TRACKS:
@@ -115,7 +167,7 @@ def test_installed_wheel_carries_tracks_and_shaders_under_gforce_only(tmp_path):
     probe = (
         "import gforce.resources as r;"
         "print(r.default_track().is_file(), len(r.shipped_tracks()),"
-        " 'void main' in r.shader_source('track.vert'), r.__file__.startswith(%r))" % str(site)
+        f" 'void main' in r.shader_source('track.vert'), r.__file__.startswith({str(site)!r}))"
     )
     env = dict(os.environ, PYTHONPATH=str(site))
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
