@@ -1,8 +1,14 @@
-"""A grass plane just under the track's lowest point, following the camera out to the haze.
+"""A grass plane at the world's ground height, following the camera out to the haze.
 
 It is a disc of rings around the eye, dense near it and sparse far away, so the fog can be
 computed per vertex (the pixel shader is one texture read); the texture is anchored to the
 world, so moving the disc with the camera does not slide the grass.
+
+The ground is a backdrop: drawn after everything else but the sky, at one depth just in front
+of the sky's, so it fills only pixels nothing else covers. Seen from above, a plane hides only
+what lies below it, and the only things there are a road the editor lowered under the ground
+(which stays put while editing, world.py): that road shows, as if in a cutting, instead of
+vanishing. The depth test still rejects covered pixels before they are shaded.
 """
 
 from __future__ import annotations
@@ -18,6 +24,9 @@ SECTORS = 32
 # Ring radii as fractions of the far distance: dense near the eye, where the disc is seen
 # closely, and spaced so the fog between neighbouring rings stays close to linear.
 RINGS = (0.0, 0.003, 0.007, 0.013, 0.027, 0.047, 0.08, 0.133, 0.213, 0.333, 0.5, 0.75, 1.0)
+# Window depth of every ground pixel: in front of the sky (1.0), behind anything nearer than
+# about 98 % of the far distance (24-bit depth, near 0.25 m, far 1500 m), where fog is total.
+BACKDROP_DEPTH = 1.0 - 2.0**-18
 
 
 def disc_mesh(far: float = 1.0, rings=RINGS, sectors: int = SECTORS):
@@ -61,7 +70,9 @@ class GroundRenderer:
         p.set_vec3("u_center", (float(eye[0]), self.height, float(eye[2])))
         p.set_float("u_period", GRASS_PERIOD)
         self.gpu.bind()
+        GL.glDepthRange(BACKDROP_DEPTH, BACKDROP_DEPTH)
         self.gpu.draw()
+        GL.glDepthRange(0.0, 1.0)
 
     def delete(self) -> None:
         self.gpu.delete()

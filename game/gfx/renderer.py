@@ -5,6 +5,9 @@ Opaque things go nearest first and the sky last, so on a software renderer the d
 rejects covered pixels before they are shaded (the frame is bound by fill rate there).
 `draw_frame` draws into the back buffer; the caller reads pixels if it wants and then calls
 `window.swap()`.
+
+The world (ground height and forest, world.py) is placed when a track is opened and on
+request, never by an edit; the pillars belong to the track and follow its edits.
 """
 
 from __future__ import annotations
@@ -28,14 +31,16 @@ from .scenery import SceneryRenderer
 from .sky import SkyRenderer
 from .textures import Textures
 from .track_renderer import TrackRenderer
+from .world import World, place_world
 
 FOCUS_FOG = 2.5  # the fog distance is at least this many times the camera's focus distance
-PROPS_WAIT = 0.25  # seconds of no edits before pillars and trees follow the track
+PROPS_WAIT = 0.25  # seconds of no edits before pillars follow the track and trees clear it
 
 
 class Renderer:
     """Draws frames into a Window's context. `set_track` / `update_track` follow the track
-    geometry; `draw_frame` takes everything else as plain data (see scene.py)."""
+    geometry, `place_world` places the ground and trees; `draw_frame` takes everything else
+    as plain data (see scene.py)."""
 
     def __init__(self, window, env: Environment | None = None):
         self.window = window
@@ -58,27 +63,52 @@ class Renderer:
         self._t0 = time.perf_counter()
         self._props_changed: float | None = None  # when the track changed, props not yet
         self.stats: dict = {}
-        self._props_placed = False
+        self.world: World | None = None  # None until a track is first given
+        self._geom = None
 
     # --- track --------------------------------------------------------------------------------
-    def set_track(self, geom) -> None:
-        """Upload a whole track (a new or structurally changed one)."""
-        self.update_track(geom, None)
+    def set_track(self, geom, place_world: bool = True) -> None:
+        """Upload a whole track, with its pillars. place_world: a track just opened, so the
+        ground and trees are placed for it too; False keeps the world where it is (the first
+        track always places one)."""
+        self.track.update(geom, None)
+        self._geom = geom
+        if place_world or self.world is None:
+            self._place(geom)
+        self._follow_track()
 
     def update_track(self, geom, changed) -> None:
         """Re-upload the segments an edit changed (TrackGeometry.rebuild's return value;
-        None: all). Pillars and trees depend on the whole track and take a few milliseconds
-        to place, so during a drag they wait until the track has been still for a moment."""
-        uploads = self.track.update(geom, changed)
-        self.ground.set_height(self.track.ground_y)
+        None: a structural edit, where unchanged segments keep their buffers). Never moves the
+        ground or a tree. Pillars and the trees' road clearance depend on the whole track and
+        take a few milliseconds, so during a drag they wait until the track has been still for
+        a moment."""
+        self.track.update(geom, changed)
+        self._geom = geom
+        if self.world is None:  # no world yet: place one now, as set_track would
+            self._place(geom)
+            self._follow_track()
+            return
         self._props_changed = time.perf_counter()
-        if changed is None and (not self._props_placed or 2 * uploads > len(geom.segments)):
-            self._update_props()  # a new track: place them now; an edit of one: after a pause
 
-    def _update_props(self) -> None:
-        self._props_placed = True
-        self.track.update_pillars()
-        self.scenery.update(self.track.centerline, self.track.ground_y)
+    def place_world(self, geom) -> None:
+        """Place the ground and the trees for the track as it is now ("Re-place scenery"),
+        and the pillars down to the new ground. geom is the geometry last given to
+        set_track / update_track."""
+        self._geom = geom
+        self._place(geom)
+        self._follow_track()
+
+    def _place(self, geom) -> None:
+        self.world = world = place_world(geom)
+        self.ground.set_height(world.ground_y)
+        self.scenery.plant(world.trees, world.ground_y)
+
+    def _follow_track(self) -> None:
+        """Pillars down to the world's ground; trees the road now runs through hidden."""
+        cl = self._geom.centerline()
+        self.track.update_pillars(cl, self.world.ground_y)
+        self.scenery.clear_road(cl)
         self._props_changed = None
 
     # --- frame --------------------------------------------------------------------------------
@@ -88,7 +118,7 @@ class Renderer:
         no car), scene.Gate arches, scene.Markers / scene.Lines overlays and a scene.Hud."""
         since = self._props_changed
         if since is not None and time.perf_counter() - since > PROPS_WAIT:
-            self._update_props()
+            self._follow_track()
         size = self.window.size
         if tuple(camera.size) != tuple(size):
             camera.size = tuple(size)  # keeps later screen_ray() calls in step with the window

@@ -1,10 +1,11 @@
 """Trees round the track: low-poly conifers and round broadleaf trees on the ground.
 
 Tree sites come from a fixed world grid (one candidate per cell, jittered by a hash of the
-cell), so an edit only removes or brings back the trees near the part of the track that
-moved; the others stay where they were. A site is used when it is clear of the track and
-not too far from it. Each tree is a scaled copy of one of two template meshes; the trees are
-grouped into square patches with bounding spheres, culled like the track's chunks.
+cell); a site is used when it is clear of the track and not too far from it. That forest is
+placed once for a track (see world.py) and then stays: an edit only hides the trees the road
+now runs through (`on_road`), and shows them again when the road moves away, so undo brings
+back exactly what was there. Each tree is a scaled copy of one of two template meshes; the
+trees are grouped into square patches with bounding spheres, culled like the track's chunks.
 """
 
 from __future__ import annotations
@@ -20,6 +21,9 @@ CELL = 30.0  # metres between tree candidates
 PATCH = 160.0  # metres per side of a culling patch
 CLEARANCE = 9.0  # metres between a tree and the road's edge
 REACH = 170.0  # no trees farther than this from the centre line
+CROWN = 5.0  # metres a crown spreads from its trunk (0.33 x the tallest tree, 14 m): a tree
+#              whose trunk is this close to the road's edge is in the road's way
+CORRIDOR_STEP = 4.0  # metres between the centre-line points of the road-corridor test
 CONIFER = np.array([(0.13, 0.32, 0.16), (0.10, 0.27, 0.14), (0.16, 0.36, 0.15)])
 BROADLEAF = np.array([(0.24, 0.45, 0.16), (0.30, 0.50, 0.18), (0.20, 0.40, 0.13)])
 TRUNK = np.array([0.36, 0.25, 0.16])
@@ -34,10 +38,7 @@ def _hash(i: np.ndarray, j: np.ndarray, salt: int) -> np.ndarray:
 
 def tree_sites(cl) -> np.ndarray:
     """(n, 5): x, z, height, kind (0 conifer, 1 broadleaf), shade (0..1) of each tree."""
-    plan = cl.position[:, [0, 2]]
-    half = 0.5 * cl.width
-    step = max(1, len(plan) // 300)  # the centre line every few metres is close enough
-    plan, half = plan[::step], half[::step]
+    plan = cl.position[::_coarse_step(cl), [0, 2]]
     lo = np.floor((plan.min(axis=0) - REACH) / CELL).astype(np.int64)
     hi = np.ceil((plan.max(axis=0) + REACH) / CELL).astype(np.int64)
     i, j = np.meshgrid(np.arange(lo[0], hi[0]), np.arange(lo[1], hi[1]), indexing="ij")
@@ -46,15 +47,67 @@ def tree_sites(cl) -> np.ndarray:
     i, j = i[sel], j[sel]
     xz = np.column_stack(((i + 0.15 + 0.7 * _hash(i, j, 1)) * CELL,
                           (j + 0.15 + 0.7 * _hash(i, j, 2)) * CELL))  # fmt: skip
-    keep = np.zeros(len(xz), dtype=bool)
-    for b in range(0, len(xz), 512):  # blocks: candidates x centre-line samples at once
-        d2 = ((xz[b : b + 512, None] - plan[None]) ** 2).sum(axis=2)
-        clear = np.all(d2 > (half[None] + CLEARANCE) ** 2, axis=1)
-        keep[b : b + 512] = clear & (d2.min(axis=1) < REACH**2)
+    keep = _coarse_distance(xz, plan) < REACH
+    keep[keep] = ~near_road(xz[keep], cl, CLEARANCE)
     i, j, xz = i[keep], j[keep], xz[keep]
     height = 7.0 + 7.0 * _hash(i, j, 4)
     kind = (_hash(i, j, 5) < 0.4).astype(float)
     return np.column_stack((xz, height, kind, _hash(i, j, 6)))
+
+
+def on_road(sites: np.ndarray, cl) -> np.ndarray:
+    """(n,) bool: the trees in the road's way, whose crown the road now covers in plan."""
+    return near_road(sites[:, :2], cl, CROWN)
+
+
+def near_road(xz: np.ndarray, cl, margin: float) -> np.ndarray:
+    """(n,) bool: the plan points closer than `margin` to the road's edge (or on the road).
+
+    Exact against the centre line's polyline (every CORRIDOR_STEP metres), after a cheap pass
+    against a few hundred samples has set aside the points that cannot be that close."""
+    hit = np.zeros(len(xz), dtype=bool)
+    if not len(xz) or len(cl.s) < 2:
+        return hit
+    step = _coarse_step(cl)
+    coarse = cl.position[::step, [0, 2]]
+    gap = float(np.diff(cl.s).max()) * step  # no point of the line is farther from a sample
+    maybe = _coarse_distance(xz, coarse) < 0.5 * float(cl.width.max()) + margin + gap
+    idx = np.unique(np.append(np.arange(0, len(cl.s), _step_of(cl, CORRIDOR_STEP)),
+                              len(cl.s) - 1))  # fmt: skip
+    if cl.closed:
+        idx = np.append(idx, idx[0])
+    plan = cl.position[idx][:, [0, 2]]
+    a, ab = plan[:-1], np.diff(plan, axis=0)
+    half = 0.5 * cl.width[idx]
+    reach2 = (np.maximum(half[:-1], half[1:]) + margin) ** 2
+    ab2 = np.maximum((ab**2).sum(axis=1), 1e-12)
+    pts = xz[maybe]
+    found = np.zeros(len(pts), dtype=bool)
+    for b in range(0, len(pts), 256):  # blocks: points x pieces of the line at once
+        ap = pts[b : b + 256, None, :] - a[None]
+        t = np.clip((ap * ab[None]).sum(axis=2) / ab2, 0.0, 1.0)
+        d2 = ((ap - t[..., None] * ab[None]) ** 2).sum(axis=2)
+        found[b : b + 256] = np.any(d2 < reach2[None], axis=1)
+    hit[maybe] = found
+    return hit
+
+
+def _coarse_step(cl) -> int:
+    return max(1, len(cl.s) // 300)  # a few hundred samples of the centre line
+
+
+def _step_of(cl, metres: float) -> int:
+    """Samples to skip for about `metres` between the points kept (spacing adapts)."""
+    return max(1, int(len(cl.s) * metres / max(cl.length, 1e-9)))
+
+
+def _coarse_distance(xz: np.ndarray, samples: np.ndarray) -> np.ndarray:
+    """(n,) plan distance from each point to the nearest of the samples."""
+    out = np.empty(len(xz))
+    for b in range(0, len(xz), 512):  # blocks: points x samples at once
+        d2 = ((xz[b : b + 512, None] - samples[None]) ** 2).sum(axis=2)
+        out[b : b + 512] = d2.min(axis=1)
+    return np.sqrt(out)
 
 
 def _cone(radius: float, bottom: float, top: float, sides: int, twist: float = 0.0):
@@ -101,7 +154,7 @@ def scenery_vertices(sites: np.ndarray, ground_y: float) -> np.ndarray:
         tris, is_trunk = TEMPLATES[kind]
         pos = tris[None] * s[:, 2, None, None, None]  # uniform scale: normals keep direction
         pos[..., 0] += s[:, 0, None, None]
-        pos[..., 1] += ground_y - 0.05
+        pos[..., 1] += ground_y
         pos[..., 2] += s[:, 1, None, None]
         leaf = palette[(s[:, 4] * len(palette)).astype(int) % len(palette)]
         leaf = leaf * (0.85 + 0.3 * s[:, 4, None])
@@ -123,17 +176,39 @@ def scenery_vertices(sites: np.ndarray, ground_y: float) -> np.ndarray:
 
 
 class SceneryRenderer:
+    """The placed forest (`plant`), minus the trees the road runs through (`clear_road`)."""
+
     def __init__(self):
         self.program = Program("scenery")
         self.gpu = GpuMesh(np.zeros(0, dtype=VERTEX))
-        self.count = 0
+        self.forest = np.zeros((0, 5))  # every tree placed (tree_sites rows)
+        self.ground_y = 0.0
+        self.shown = np.zeros(0, dtype=bool)  # per forest tree: drawn (not on the road)
         self._first = self._count = np.zeros(0, dtype=np.int64)
         self._center = np.zeros((0, 3))
         self._radius = np.zeros(0)
 
-    def update(self, cl, ground_y: float) -> None:
-        sites = tree_sites(cl)
-        self.count = len(sites)
+    @property
+    def count(self) -> int:
+        return int(self.shown.sum())
+
+    def plant(self, forest: np.ndarray, ground_y: float) -> None:
+        """Place a new forest on the ground at ground_y; every tree shown until clear_road."""
+        self.forest, self.ground_y = forest, ground_y
+        self.shown = np.ones(len(forest), dtype=bool)
+        self._upload(forest)
+
+    def clear_road(self, cl) -> None:
+        """Hide the trees the road now passes through and show the others; nothing moves,
+        and nothing is uploaded when the same trees are hidden as before."""
+        shown = ~on_road(self.forest, cl)
+        if np.array_equal(shown, self.shown):
+            return
+        self.shown = shown
+        self._upload(self.forest[shown])
+
+    def _upload(self, sites: np.ndarray) -> None:
+        ground_y = self.ground_y
         if not len(sites):
             self.gpu.upload(np.zeros(0, dtype=VERTEX))
             self._first = self._count = np.zeros(0, dtype=np.int64)

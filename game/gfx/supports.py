@@ -4,7 +4,8 @@ Placed from the centre line every SPACING metres where the road is upright and m
 MIN_CLEARANCE above the ground, and only where no other part of the track runs underneath
 (a pillar must not stand on the road it bridges). Built as one mesh in the track's vertex
 format (concrete material) and redrawn whole: a few hundred boxes cost nothing to draw, and
-rebuilding them after an edit is one vectorised pass.
+rebuilding them after an edit is one vectorised pass. The ground is the world's, fixed while
+the track is edited: a road lowered to or below it simply has no pillars there.
 """
 
 from __future__ import annotations
@@ -55,12 +56,13 @@ def pillar_mesh(sites: np.ndarray, ground_y: float):
         return (np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32),
                 np.zeros((0, 2), np.float32), np.zeros(0, np.float32),
                 np.zeros((0, 3), np.uint32))  # fmt: skip
-    # Four side faces, 4 vertices each; the tops are hidden under the deck, bottoms in the ground.
+    # Four side faces, 4 vertices each; the tops are hidden under the deck, the bottoms stand
+    # on the ground (which hides nothing, ground.py: so not an inch below it).
     corners = np.array([(-1, -1), (1, -1), (1, 1), (-1, 1)], dtype=np.float64) * HALF
     c, s = np.cos(sites[:, 3]), np.sin(sites[:, 3])
     rot = np.stack((np.stack((c, s), -1), np.stack((-s, c), -1)), -2)  # (n, 2, 2)
     plan = np.einsum("ij,njk->nik", corners, rot) + sites[:, None, :2]  # (n, 4, 2)
-    bottom = ground_y - 0.3
+    bottom = ground_y
     pos, nrm, uv = [], [], []
     for f in range(4):
         a, b = plan[:, f], plan[:, (f + 1) % 4]

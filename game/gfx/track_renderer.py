@@ -20,9 +20,6 @@ from .shaders import Program
 from .supports import pillar_mesh, pillar_sites
 from .textures import CHECKER_LENGTH
 
-ROAD = 0  # game.track.sweep.ROAD (kept as a number: the renderer reads meshes, not the sweep)
-GROUND_SINK = 0.25  # the ground lies this far below the lowest road surface
-
 VERTEX = np.dtype([("pos", np.float32, 3), ("normal", np.float32, 3), ("uv", np.float32, 2),
                    ("material", np.float32)])  # fmt: skip
 # Albedo multipliers for ROAD, WALL, UNDERSIDE, CAP.
@@ -45,7 +42,6 @@ class _Segment:
     s_start: float
     tail_start: int  # triangles after the last chunk (end caps): drawn with the segment
     tail_count: int
-    min_y: float  # lowest road surface vertex
     uploads: int = 1
     mesh: object = None  # the geometry's mesh now in the buffers (kept: identity is the key)
 
@@ -56,7 +52,6 @@ class TrackRenderer:
         self.program = Program("track")
         self.segments: list[_Segment] = []
         self.pillars = GpuMesh(np.zeros(0, dtype=VERTEX), np.zeros((0, 3), np.uint32))
-        self.ground_y = 0.0
         self.centerline = None
         self.length = 0.0
         self.stats = {"chunks": 0, "visible": 0, "draws": 0, "triangles": 0}
@@ -92,19 +87,19 @@ class TrackRenderer:
             seg.s_start = float(g.s_start)
         self.length = float(geom.length)
         self._chunks_of(geom)
-        self.ground_y = self.min_y - GROUND_SINK
         self.centerline = geom.centerline()
         return uploads
 
-    def update_pillars(self) -> None:
-        """Rebuild the pillars for the track last uploaded (they depend on all of it)."""
-        sites = pillar_sites(self.centerline, self.ground_y)
-        *attribs, tris = pillar_mesh(sites, self.ground_y)
+    def update_pillars(self, centerline, ground_y: float) -> None:
+        """Rebuild the pillars of the whole track (they depend on all of it), each standing
+        on the ground at `ground_y` (the world's, which edits do not move)."""
+        sites = pillar_sites(centerline, ground_y)
+        *attribs, tris = pillar_mesh(sites, ground_y)
         self.pillars.upload(track_vertices(*attribs), tris)
 
     def _new_segment(self, g) -> _Segment:
         gpu = GpuMesh(segment_vertices(g.mesh), g.mesh.indices)
-        seg = _Segment(gpu, float(g.s_start), 0, 0, 0.0, mesh=g.mesh)
+        seg = _Segment(gpu, float(g.s_start), 0, 0, mesh=g.mesh)
         self._tail(seg, g)
         return seg
 
@@ -119,8 +114,6 @@ class TrackRenderer:
         last = g.chunks[-1]
         seg.tail_start = last.tri_start + last.tri_count
         seg.tail_count = len(g.mesh.indices) - seg.tail_start
-        road = g.mesh.positions[g.mesh.material == ROAD]
-        seg.min_y = float((road if len(road) else g.mesh.positions)[:, 1].min())
 
     def _chunks_of(self, geom) -> None:
         chunks = geom.chunks() if geom is not None else []
@@ -130,10 +123,6 @@ class TrackRenderer:
         self._tri0 = np.array([c.tri_start for c in chunks], dtype=np.int64)
         self._tri1 = self._tri0 + np.array([c.tri_count for c in chunks], dtype=np.int64)
         self.stats["chunks"] = len(chunks)
-
-    @property
-    def min_y(self) -> float:
-        return min((s.min_y for s in self.segments), default=0.0)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         if not len(self._center):
