@@ -16,9 +16,6 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
 from gforce.gfx import renderer as renderer_module  # noqa: E402
 from gforce.gfx.camera import Camera  # noqa: E402
 from gforce.gfx.scenery import CROWN, on_road  # noqa: E402
@@ -26,6 +23,8 @@ from gforce.gfx.world import GROUND_SINK, lowest_road, place_world  # noqa: E402
 from gforce.track.build import TrackGeometry  # noqa: E402
 from gforce.track.design import from_parametric  # noqa: E402
 from gforce.track.model import Track, TrackPoint  # noqa: E402
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
 
 SIZE = (640, 360)
 JOINT = 12  # the oval's joint at the top of its long side, at (0, 0, 150)
@@ -214,8 +213,8 @@ def test_placement_is_a_function_of_the_track():
 @settings(max_examples=60, deadline=None)
 @given(st.floats(5.0, 195.0), st.floats(-40.0, 40.0), st.floats(4.0, 30.0))
 def test_a_tree_is_on_the_road_when_its_crown_reaches_the_road(x, z, width):
-    track = Track([TrackPoint((0.0, 0.0, 0.0), 0.0, width), TrackPoint((200.0, 3.0, 0.0), 0.0,
-                                                                        width)], [[0, 1]])  # fmt: skip
+    ends = [TrackPoint((0.0, 0.0, 0.0), 0.0, width), TrackPoint((200.0, 3.0, 0.0), 0.0, width)]
+    track = Track(ends, [[0, 1]])  # a straight road along x
     reach = width / 2 + CROWN
     if abs(abs(z) - reach) < 1e-6:
         return
