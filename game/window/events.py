@@ -91,6 +91,7 @@ class EventTranslator:
         self._joysticks: dict[int, RawJoystick] = {}  # instance id → unmapped device
         self._buttons = _controller_buttons()
         self._axes = _controller_axes()
+        self._announce: list[Intent] = []  # pads found at start, reported by the first poll
         self._start_pads()
 
     # --- devices ----------------------------------------------------------------------------
@@ -105,7 +106,9 @@ class EventTranslator:
         except pygame.error:  # no joystick support on this system: keyboard and mouse only
             return
         for index in range(count):
-            self._open(index)
+            name = self._open(index)
+            if name is not None:
+                self._announce.append(PadConnected(name))
 
     def _is_controller(self, index: int) -> bool:
         return sdl_controller is not None and sdl_controller.is_controller(index)
@@ -147,8 +150,9 @@ class EventTranslator:
 
     # --- events -----------------------------------------------------------------------------
     def translate(self, events, state: InputState, size: tuple[int, int]) -> list[Intent]:
-        out: list[Intent] = []
-        pads_moved = False
+        out: list[Intent] = self._announce
+        pads_moved = bool(out)
+        self._announce = []
         for ev in events:
             t = ev.type
             if t == pygame.QUIT:
