@@ -1,4 +1,4 @@
-"""The player's car."""
+"""The player's car: what the camera follows and the renderer draws."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ from gforce.physics.car import CarState, Controls
 
 @dataclass
 class Car:
-    state: CarState  # current physics state
+    state: CarState  # current physics state (the race simulation's)
     previous: CarState  # state one fixed step earlier: rendering interpolates between them
-    controls: Controls = field(default_factory=Controls)
-    autopilot: bool = False
+    controls: Controls = field(default_factory=Controls)  # the player's, this frame

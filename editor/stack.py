@@ -153,6 +153,11 @@ class CommandStack:
     def push(self, cmd: Command, track: Track) -> set[int] | None:
         """Applies cmd and records it; EditRefused from cmd.do() leaves the stack as it was."""
         cmd.do(track)
+        return self.record(cmd, track)
+
+    def record(self, cmd: Command, track: Track) -> set[int] | None:
+        """Records a command already done (the track document applies and validates it
+        first, so a refused command never reaches the stack)."""
         dirty = cmd.dirty(track)
         if self._macros:
             children = self._macros[-1].children

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
+from gforce.events import ApplyCommand, BeginMacro, EndGesture, EndMacro, Redo, Undo
 from gforce.track.model import MAX_WIDTH, MIN_WIDTH
 
 from .commands import (
@@ -52,18 +53,12 @@ class Drag:
     new_segment: bool = False  # dragging the end of a segment just added: reshape it
 
 
-@dataclass
-class Action:
-    """What the tool asks for: a command to apply, or a named request (undo, save, race...)."""
-
-    command: object = None
-    request: str | None = None
-    macro: str | None = None  # "begin:<text>" / "end"
+Action = ApplyCommand | BeginMacro | EndMacro | EndGesture | Undo | Redo  # what the tool sends
 
 
 class EditorTool:
-    def __init__(self, session, orbit):
-        self.session = session
+    def __init__(self, document, orbit):
+        self.document = document  # gforce.document.TrackDocument: read, never changed here
         self.orbit = orbit  # OrbitCamera
         self.selected: int | None = None
         self.drag: Drag | None = None
@@ -73,7 +68,7 @@ class EditorTool:
     # --- helpers ----------------------------------------------------------------------------
     @property
     def track(self):
-        return self.session.track
+        return self.document.track
 
     def points_array(self) -> np.ndarray:
         return np.array([p.pos for p in self.track.points], dtype=np.float64).reshape(-1, 3)
@@ -128,7 +123,10 @@ class EditorTool:
             self.orbit.distance = min(self.orbit.distance, FOCUS_DISTANCE)
 
     # --- pointer ----------------------------------------------------------------------------
-    def pointer_down(self, ev: PointerDown, camera, insert_held: bool) -> list[Action]:
+    def pointer_down(self, ev: PointerDown, camera, insert_held: bool,
+                     points: np.ndarray | None = None) -> list[Action]:  # fmt: skip
+        """points: the control points as the scene shows them (the ControlPoint entities'
+        positions, by index); None reads the track."""
         if ev.button == 3:
             self.drag = Drag("orbit")
             return []
@@ -137,7 +135,7 @@ class EditorTool:
             return []
         if ev.button != 1:
             return []
-        hit = pick_point(camera, self.points_array(), ev.pos)
+        hit = pick_point(camera, self.points_array() if points is None else points, ev.pos)
         if hit is None:
             self.drag = Drag("lift" if ev.shift else "pan")
             return []
@@ -212,7 +210,7 @@ class EditorTool:
         else:
             cmd = InsertPoint(d.index, tuple(target))
         self.drag = Drag("point", index=None, grab=np.zeros(3), macro=True)
-        return [Action(macro="begin:insert point"), Action(command=cmd)]
+        return [BeginMacro("insert point"), ApplyCommand(cmd)]
 
     def _move_point(self, d: Drag, ev: PointerMove, camera) -> list[Action]:
         vertical = d.vertical or ev.shift
@@ -231,7 +229,7 @@ class EditorTool:
         if d.new_segment:
             moves = self._reshape_new_segment(new) or moves
         merge = ("drag", d.gesture)
-        return [Action(command=MovePoints(self.track, moves, merge_id=merge))]
+        return [ApplyCommand(MovePoints(self.track, moves, merge_id=merge))]
 
     def _reshape_new_segment(self, end: np.ndarray) -> dict | None:
         """While the end of a segment just added is dragged, its handles follow: the first on
@@ -260,10 +258,10 @@ class EditorTool:
         if d is None:
             return []
         if d.kind == "insert" and insert:  # E+click: a point halfway, or a straight on
-            return [Action(command=insert_after(self.track, d.index))]
-        out = [Action(request="end-gesture")]
+            return [ApplyCommand(insert_after(self.track, d.index))]
+        out = [EndGesture()]
         if d.macro:
-            out.append(Action(macro="end"))
+            out.append(EndMacro())
         return out
 
     def release(self) -> list[Action]:
@@ -286,17 +284,11 @@ class EditorTool:
         if k in HELD_KEYS and not (ctrl and k in CTRL_SHORTCUTS):
             self.pressed.add(k)
         if ctrl and k == "z":
-            return [Action(request="redo" if shift else "undo")]
+            return [Redo() if shift else Undo()]
         if ctrl and k == "y":
-            return [Action(request="redo")]
-        if (ctrl and k == "s") or k == "f5":
-            return [Action(request="save")]
-        if (ctrl and k == "o") or k == "f6":
-            return [Action(request="open")]
-        if ctrl and k == "n":
-            return [Action(request="new")]
-        if k in ("tab", "f2"):
-            return [Action(request="race")]
+            return [Redo()]
+        if ctrl:  # file shortcuts (Ctrl+S, O, N) belong to the mode system, in both modes
+            return []
         if k == "[":
             self._step_selection(-1)
         elif k == "]":
@@ -306,13 +298,13 @@ class EditorTool:
         elif k == "f" and self.selected is not None:
             self.focus_selected()
         elif k in ("delete", "backspace", "c", "f") + tuple(HELD_KEYS) and self.selected is None:
-            self.session.status.show("click a point first (or [ ] to step through them)", 3.0)
+            self.document.status.show("click a point first (or [ ] to step through them)", 3.0)
         elif k in ("delete", "backspace"):
-            return [Action(command=DeletePoint(self.selected))]
+            return [ApplyCommand(DeletePoint(self.selected))]
         elif k == "c":
-            return [Action(command=ToggleCheckpoint(self.selected))]
+            return [ApplyCommand(ToggleCheckpoint(self.selected))]
         elif k == "l":
-            return [Action(command=ToggleClosed())]
+            return [ApplyCommand(ToggleClosed())]
         return []
 
     def held(self, keys: set[str], ctrl: bool, dt: float) -> list[Action]:
@@ -328,7 +320,7 @@ class EditorTool:
             if direction == 0 or self.selected is None or self.dragging_point:
                 if name in self.held_gesture:
                     del self.held_gesture[name]
-                    out.append(Action(request="end-gesture"))
+                    out.append(EndGesture())
                 continue
             gesture = self.held_gesture.setdefault(name, next(_gesture_ids))
             i = self.selected
@@ -337,12 +329,12 @@ class EditorTool:
             step = direction * rate * dt
             merge = (name, gesture, i)
             if name == "roll":
-                out.append(Action(command=SetRoll(self.track, i, p.roll + step, merge)))
+                out.append(ApplyCommand(SetRoll(self.track, i, p.roll + step, merge)))
                 continue
             width = min(max(p.width + step, MIN_WIDTH), MAX_WIDTH)
             if width == p.width:  # at the limit: say so (the command is refused)
                 width = p.width + step
-            out.append(Action(command=SetWidth(self.track, i, width, merge)))
+            out.append(ApplyCommand(SetWidth(self.track, i, width, merge)))
         return out
 
     def _step_selection(self, step: int) -> None:

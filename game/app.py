@@ -1,8 +1,12 @@
-"""The game window: builds the ECS world and runs the main loop.
+"""The game: builds the ECS world from typed resources and runs the main loop.
 
-Systems run in this order every frame: input → dialogs → modes/requests → editor tool →
+Systems run in this order every frame: input → dialogs → modes and files → editor tool →
 commands → regeneration → race controls → physics (fixed 120 Hz steps with an accumulator;
-rendering interpolates between the last two states) → camera → HUD → render.
+rendering interpolates between the last two states) → race → camera → HUD → render.
+
+A key press travels one way: window backend → intent → input system → editor tool → edit
+event → command system → track document (validated) → TrackChanged → regeneration → chunk
+entities → physics and render.
 """
 
 from __future__ import annotations
@@ -12,69 +16,110 @@ import json
 import os
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
-from .context import EDITOR, RACE, GameContext
-from .session import Session
+import esper
+
+from . import files
+from .document import TrackDocument
+from .events import EventBus
+from .intents import InputState
+from .state import Clock, HudFrame, Intents, Mode, Settings, Stats, Status, Ui, View
 from .track.model import TrackError
 
 WORLD_NAME = "gforce"
 
 
-def build_world(ctx: GameContext, window=None, renderer=None):
-    """Create the esper world with every system; returns the systems by name."""
-    import esper
+@dataclass
+class Resources:
+    """Every resource of one game, for the app, the tests and the benchmarks to reach."""
 
-    from gforce.editor.tool import EditorTool
-    from gforce.gfx.camera import ChaseCamera, OrbitCamera
-    from gforce.systems.camera import CameraSystem
-    from gforce.systems.editing import CommandSystem, EditorSystem
-    from gforce.systems.hud import HudSystem
-    from gforce.systems.input import InputSystem
-    from gforce.systems.modes import ModeSystem
-    from gforce.systems.physics import PhysicsSystem, RaceControlSystem
-    from gforce.systems.race import RaceSystem, gates_of
-    from gforce.systems.regen import RegenerationSystem
-    from gforce.systems.render import RenderSystem
-    from gforce.systems.ui import DialogSystem
+    bus: EventBus
+    document: TrackDocument
+    ui: Ui
+    clock: Clock = field(default_factory=Clock)
+    intents: Intents = field(default_factory=Intents)
+    input: InputState = field(default_factory=InputState)
+    view: View = field(default_factory=View)
+    status: Status = field(default_factory=Status)
+    stats: Stats = field(default_factory=Stats)
+    settings: Settings = field(default_factory=Settings)
+    hud: HudFrame = field(default_factory=HudFrame)
+    race: object = None  # gforce.systems.race.RaceState
+    tool: object = None  # gforce.editor.tool.EditorTool
+
+
+def make_resources(document: TrackDocument, mode: Mode, size=(1280, 720),
+                   autopilot: bool = False) -> Resources:  # fmt: skip
+    from .gfx.camera import ChaseCamera, OrbitCamera
+    from .editor.tool import EditorTool
+    from .systems.race import RaceState
+
+    res = Resources(document.bus, document, Ui(mode, document.bus), status=document.status)
+    res.view = View(size=tuple(size), orbit=OrbitCamera(), chase=ChaseCamera())
+    res.view.orbit.frame([p.pos for p in document.track.points])
+    res.settings.autopilot = autopilot
+    res.race = RaceState()
+    res.tool = EditorTool(document, res.view.orbit)
+    return res
+
+
+def build_world(res: Resources, window=None, renderer=None) -> dict:
+    """A fresh esper world with every system, each given only the resources it uses; returns
+    the systems by name. Without a window or renderer it runs headless (tests)."""
+    from .systems.camera import CameraSystem
+    from .systems.editing import CommandSystem, EditorSystem
+    from .systems.hud import HudSystem
+    from .systems.input import InputSystem
+    from .systems.modes import ModeSystem
+    from .systems.physics import PhysicsSystem, RaceControlSystem
+    from .systems.race import RaceSystem
+    from .systems.regen import RegenerationSystem
+    from .systems.render import RenderSystem
+    from .systems.ui import DialogSystem
 
     esper.switch_world("default")  # a fresh world, even after a previous game (tests)
     if WORLD_NAME in esper.list_worlds():
         esper.delete_world(WORLD_NAME)
     esper.switch_world(WORLD_NAME)
 
-    ctx.orbit = OrbitCamera()
-    ctx.orbit.frame([p.pos for p in ctx.session.track.points])
-    ctx.chase = ChaseCamera()
-    ctx.tool = EditorTool(ctx.session, ctx.orbit)
-
-    race = RaceSystem(ctx)
+    bus, doc, ui = res.bus, res.document, res.ui
     systems = {
-        "regen": RegenerationSystem(ctx, renderer),
-        "race": race,
-        "modes": ModeSystem(ctx, window, on_race_start=race.start),
-        "commands": CommandSystem(ctx),
-        "editor": EditorSystem(ctx),
-        "dialogs": DialogSystem(ctx),
-        "controls": RaceControlSystem(ctx),
-        "physics": PhysicsSystem(ctx, race),
-        "camera": CameraSystem(ctx),
-        "hud": HudSystem(ctx, race_hud=race.fill_hud),
+        "dialogs": DialogSystem(ui, res.intents, res.view, res.input),
+        "modes": ModeSystem(ui, res.intents, res.view, doc, res.tool, bus, window,
+                            doc.recovery),  # fmt: skip
+        "editor": EditorSystem(ui, res.intents, res.input, res.view, res.clock, res.tool, bus,
+                               res.stats),  # fmt: skip
+        "commands": CommandSystem(bus, doc, res.tool),
+        "regen": RegenerationSystem(bus, doc, res.stats, renderer),
+        "controls": RaceControlSystem(ui, res.intents, res.input),
+        "physics": PhysicsSystem(ui, res.clock, res.race, bus),
+        "race": RaceSystem(ui, res.clock, res.view, doc, res.race, res.stats, res.settings, bus),
+        "camera": CameraSystem(ui, res.view, res.clock),
+        "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud),
     }
     if window is not None:
-        systems["input"] = InputSystem(ctx, window)
+        systems["input"] = InputSystem(window, res.input, res.intents)
     if renderer is not None:
-        systems["render"] = RenderSystem(ctx, renderer, systems["hud"],
-                                         gates=lambda: gates_of(ctx))  # fmt: skip
+        systems["render"] = RenderSystem(ui, res.view, res.clock, doc, res.hud, renderer, bus)
     order = ["input", "dialogs", "modes", "editor", "commands", "regen", "controls",
-             "physics", "camera", "hud", "render"]  # fmt: skip
+             "physics", "race", "camera", "hud", "render"]  # fmt: skip
     for priority, name in zip(range(len(order), 0, -1), order, strict=True):
         if name in systems:
             esper.add_processor(systems[name], priority=priority)
     systems["regen"].process()  # entities for the opened track
-    if ctx.mode == RACE:
-        race.start()
+    ui.enter_current()  # racing: the race starts on them
+    systems["race"].process()
     return systems
+
+
+def step_world(res: Resources, dt: float) -> None:
+    """One frame of the world: the clock advances by dt, then every system runs."""
+    res.clock.dt = dt
+    res.clock.time += dt
+    res.clock.frame += 1
+    esper.process()
 
 
 class Game:
@@ -84,17 +129,16 @@ class Game:
     pygame events in between.
     """
 
-    def __init__(self, session: Session, mode: str = RACE, size=(1280, 720), fullscreen=False,
-                 offscreen=False, autopilot=False):  # fmt: skip
+    def __init__(self, document: TrackDocument, mode: Mode = Mode.RACE, size=(1280, 720),
+                 fullscreen=False, offscreen=False, autopilot=False):  # fmt: skip
         from .gfx.renderer import Renderer
-        from .window import open_window as Window
+        from .window import open_window
 
-        self.window = Window(size=size, fullscreen=fullscreen, offscreen=offscreen,
-                             title=session.title(), vsync=not offscreen)  # fmt: skip
+        self.window = open_window(size=size, fullscreen=fullscreen, offscreen=offscreen,
+                                  title=document.title())  # fmt: skip
         self.renderer = Renderer(self.window)
-        self.ctx = GameContext(session, mode=EDITOR if mode in ("edit", EDITOR) else RACE,
-                               size=self.window.size, autopilot=autopilot)  # fmt: skip
-        self.systems = build_world(self.ctx, self.window, self.renderer)
+        self.res = make_resources(document, mode, self.window.size, autopilot)
+        self.systems = build_world(self.res, self.window, self.renderer)
         # Everything made so far lives for the whole game: keep it out of the collector's
         # full passes, which otherwise stall a frame for 15 ms now and then.
         gc.collect()
@@ -103,16 +147,16 @@ class Game:
         self._last = time.perf_counter()
         self.frames = 0
 
+    @property
+    def document(self) -> TrackDocument:
+        return self.res.document
+
     def frame(self, dt: float | None = None) -> None:
         """One frame; dt fixes the frame time (tests), else real time is used (clamped)."""
-        import esper
-
         now = time.perf_counter()
         real = now - self._last
         self._last = now
-        self.ctx.frame_dt = min(real, 0.1) if dt is None else dt
-        self.ctx.time += self.ctx.frame_dt
-        esper.process()
+        step_world(self.res, min(real, 0.1) if dt is None else dt)
         self.window.swap()
         if self.frames:
             self.frame_ms.append(real * 1e3)
@@ -123,39 +167,65 @@ class Game:
         self.window.close()
 
 
-def run_app(track_path: str, mode: str = RACE, size=(1280, 720), fullscreen=False,
-            offscreen=False, frames=None, autopilot=False, stats_path=None,
-            screenshot_path=None, track_given=True) -> int:  # fmt: skip
+def open_document(track_path: str, bus: EventBus, status: Status, recovery=None):
+    """The track document for a file, or None after printing one line."""
     try:
-        session = Session.open(track_path)
+        return TrackDocument.open(track_path, bus, status, recovery)
     except TrackError as err:
-        print(err, file=sys.stderr)
-        return 1
+        print(files.display_name(str(err)), file=sys.stderr)
+    except MemoryError:
+        print(f"{files.display_name(track_path)}: too big to build", file=sys.stderr)
+    return None
+
+
+def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=(1280, 720), fullscreen=False,
+            offscreen=False, frames=None, autopilot=False, stats_path=None,
+            screenshot_path=None, **_ignored) -> int:  # fmt: skip
+    """mode: Mode, or the command's name ("play", "edit")."""
+    from .recovery import RecoveryStore
+
+    if not isinstance(mode, Mode):
+        mode = Mode.EDITOR if mode in ("edit", "editor") else Mode.RACE
+    bus, status = EventBus(), Status()
     problem = None if offscreen else missing_display()
     if problem:
         print(f"gforce: cannot open a window: {problem}", file=sys.stderr)
         return 1
+    interactive = not offscreen and frames is None
+    recovery = RecoveryStore() if interactive else None
     try:
-        game = Game(session, mode, size, fullscreen, offscreen, autopilot)
-    except Exception as err:  # SDL, EGL/GLX or the driver: one clear line, not a traceback
-        if not _platform_error(err):
+        document = open_document(track_path, bus, status, recovery)
+        if document is None:
+            return 1
+        try:
+            game = Game(document, mode, size, fullscreen, offscreen, autopilot)
+        except Exception as err:  # SDL, EGL/GLX or the driver: one clear line, not a traceback
+            if not _platform_error(err):
+                raise
+            reason = " ".join(str(err).split()) or type(err).__name__
+            print(f"gforce: cannot open a window: {reason} (OpenGL 3.3 is needed)",
+                  file=sys.stderr)  # fmt: skip
+            return 1
+        if interactive:
+            game.systems["modes"].offer_recovery()
+        try:
+            while not game.res.ui.quit and (frames is None or game.frames < frames):
+                game.frame()
+        except BaseException:
+            document.autosave(force=True)  # a crash: keep what the autosave has not yet
             raise
-        reason = " ".join(str(err).split()) or type(err).__name__
-        print(f"gforce: cannot open a window: {reason} (OpenGL 3.3 is needed)", file=sys.stderr)
-        return 1
-    if not offscreen and frames is None:
-        game.systems["modes"].offer_recovery()
-    try:
-        while not game.ctx.quit and (frames is None or game.frames < frames):
-            game.frame()
-        if frames is not None:
-            game.frame_ms.append((time.perf_counter() - game._last) * 1e3)
-        if screenshot_path:
-            game.window.save_screenshot(screenshot_path)
+        else:
+            if frames is not None:
+                game.frame_ms.append((time.perf_counter() - game._last) * 1e3)
+            if screenshot_path:
+                game.window.save_screenshot(screenshot_path)
+        finally:
+            if stats_path:
+                _write_stats(stats_path, game.frame_ms, game.res.stats)
+            game.close()
     finally:
-        if stats_path:
-            _write_stats(stats_path, game.frame_ms, game.ctx)
-        game.close()
+        if recovery is not None:
+            recovery.close()  # a clean exit: this game's autosave was saved or discarded
     return 0
 
 
@@ -174,7 +244,10 @@ def missing_display() -> str | None:
     return "no display (neither DISPLAY nor WAYLAND_DISPLAY is set); --offscreen runs headless"
 
 
-def _write_stats(path, frame_ms, ctx) -> None:
-    doc = {"frame_ms": [round(v, 3) for v in frame_ms], "laps": ctx.laps,
-           "events": ctx.events}  # fmt: skip
-    Path(path).write_text(json.dumps(doc), encoding="utf-8")
+def _write_stats(path, frame_ms, stats: Stats) -> None:
+    doc = {"frame_ms": [round(v, 3) for v in frame_ms], "laps": stats.laps,
+           "events": stats.events}  # fmt: skip
+    try:
+        files.write_atomic(Path(path), json.dumps(doc))
+    except OSError as err:
+        print(files.display_name(str(err)), file=sys.stderr)

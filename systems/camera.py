@@ -6,7 +6,7 @@ import esper
 import numpy as np
 
 from gforce.components.car import Car
-from gforce.context import EDITOR
+from gforce.state import Mode
 
 
 def interpolated_pose(car: Car, alpha: float):
@@ -22,17 +22,15 @@ def interpolated_pose(car: Car, alpha: float):
 
 
 class CameraSystem(esper.Processor):
-    def __init__(self, ctx):
-        self.ctx = ctx
+    def __init__(self, ui, view, clock):
+        self.ui, self.view, self.clock = ui, view, clock
 
     def process(self) -> None:
-        ctx = self.ctx
-        if ctx.mode == EDITOR:
-            ctx.camera = ctx.orbit.camera(ctx.size)
-            return
-        for _, car in esper.get_component(Car):
-            pos, fwd, up = interpolated_pose(car, ctx.alpha)
-            ctx.camera = ctx.chase.update(pos, fwd, up, ctx.frame_dt, ctx.size,
-                                          speed=abs(car.state.speed))  # fmt: skip
-            return
-        ctx.camera = ctx.orbit.camera(ctx.size)
+        view = self.view
+        if self.ui.mode is Mode.RACE:
+            for _, car in esper.get_component(Car):
+                pos, fwd, up = interpolated_pose(car, self.clock.alpha)
+                view.camera = view.chase.update(pos, fwd, up, self.clock.dt, view.size,
+                                                speed=abs(car.state.speed))  # fmt: skip
+                return
+        view.camera = view.orbit.camera(view.size)

@@ -1,97 +1,109 @@
-"""Editing: the editor tool turns intents into command events; the command system is the only
-place where the track changes, through the session's undo stack."""
+"""Editing: the editor tool turns intents into edit events; the command system is the only
+place where the track changes, through the track document (validated, then recorded)."""
 
 from __future__ import annotations
 
 import time
 
 import esper
+import numpy as np
 
 from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
-from gforce.editor.commands import Command
-
-COMMAND_EVENT = "command"
-REQUEST_EVENT = "request"
+from gforce.components.track import ControlPoint, Selected
+from gforce.events import (
+    ApplyCommand,
+    BeginMacro,
+    EditRefused,
+    EndGesture,
+    EndMacro,
+    Redo,
+    Undo,
+)
+from gforce.state import Mode
 
 
 class EditorSystem(esper.Processor):
-    """Editor mode: pointer and keys → tool actions → command / request events."""
+    """Editor mode: pointer and keys → the tool → edit events. Picks ControlPoint entities
+    and keeps the Selected tag on the one the tool works on."""
 
-    def __init__(self, ctx):
-        self.ctx = ctx
-        self.refusals = ctx.session.refusals
+    def __init__(self, ui, intents, input_state, view, clock, tool, bus, stats):
+        self.ui, self.intents, self.input, self.view = ui, intents, input_state, view
+        self.clock, self.tool, self.bus, self.stats = clock, tool, bus, stats
+        bus.subscribe(EditRefused, self._refused)
+
+    def _refused(self, _event: EditRefused) -> None:
+        self.tool.cancel_drag()  # the point stays where it was last accepted
 
     def process(self) -> None:
-        ctx = self.ctx
-        tool = ctx.tool
-        if ctx.mode != "editor" or ctx.dialog is not None or ctx.paused:
+        tool = self.tool
+        if self.ui.mode is not Mode.EDITOR or self.ui.modal:
             self.send(tool.release())  # the mouse went to a dialog or the race: let go
+            self._mark_selected()
             return
-        camera = ctx.camera
-        if ctx.session.refusals != self.refusals:  # an edit was refused: stop dragging
-            self.refusals = ctx.session.refusals
-            tool.cancel_drag()
-        actions = []
-        for intent in ctx.intents:
+        camera = self.view.camera
+        for intent in self.intents:
             if isinstance(intent, PointerDown) and camera is not None:
-                actions += tool.pointer_down(intent, camera, insert_held="e" in ctx.held)
+                self.send(tool.pointer_down(intent, camera, "e" in self.input.held,
+                                            points=self.point_positions()))  # fmt: skip
             elif isinstance(intent, PointerMove) and camera is not None:
-                if tool.dragging_point and ctx.session.edit_started is None:
-                    ctx.session.edit_started = time.perf_counter()  # drag → mesh latency
-                actions += tool.pointer_move(intent, camera, ctx.size)
+                if tool.dragging_point and self.stats.edit_started is None:
+                    self.stats.edit_started = time.perf_counter()  # drag → mesh latency
+                self.send(tool.pointer_move(intent, camera, self.view.size))
             elif isinstance(intent, PointerUp):
-                actions += tool.pointer_up(intent)
+                self.send(tool.pointer_up(intent))
             elif isinstance(intent, Wheel):
                 tool.wheel(intent)
             elif isinstance(intent, Key):
-                actions += tool.key(intent)
-        actions += tool.held(ctx.held, ctx.ctrl, ctx.frame_dt)
-        self.send(actions)
+                self.send(tool.key(intent))
+        self.send(tool.held(self.input.held, self.input.ctrl, self.clock.dt))
+        self._mark_selected()
+
+    def send(self, events) -> None:
+        for event in events:
+            self.bus.send(event)
 
     @staticmethod
-    def send(actions) -> None:
-        for action in actions:
-            if action.macro is not None:
-                esper.dispatch_event(COMMAND_EVENT, action.macro)
-            if action.command is not None:
-                esper.dispatch_event(COMMAND_EVENT, action.command)
-            if action.request is not None:
-                esper.dispatch_event(REQUEST_EVENT, action.request)
+    def point_positions() -> np.ndarray:
+        """The ControlPoint entities' positions, by point index: what the player sees."""
+        points = sorted(esper.get_component(ControlPoint), key=lambda ec: ec[1].index)
+        return np.array([cp.position for _, cp in points], dtype=np.float64).reshape(-1, 3)
+
+    def _mark_selected(self) -> None:
+        selected = self.tool.selected
+        for ent, _ in list(esper.get_component(Selected)):
+            cp = esper.try_component(ent, ControlPoint)
+            if cp is None or cp.index != selected:
+                esper.remove_component(ent, Selected)
+        if selected is None:
+            return
+        for ent, cp in esper.get_component(ControlPoint):
+            if cp.index == selected and not esper.has_component(ent, Selected):
+                esper.add_component(ent, Selected())
 
 
 class CommandSystem(esper.Processor):
-    """Applies command events through the command stack; undo and redo too."""
+    """Applies edit events through the track document as they are sent (a command is built
+    from the track as it stands, so it must be applied before the next one is made), and
+    each frame keeps the crash-recovery autosave up to date."""
 
-    def __init__(self, ctx):
-        self.ctx = ctx
-        esper.set_handler(COMMAND_EVENT, self.on_command)
-        esper.set_handler(REQUEST_EVENT, self.on_request)
+    def __init__(self, bus, document, tool):
+        self.document, self.tool = document, tool
+        bus.subscribe(ApplyCommand, self._apply)
+        bus.subscribe(BeginMacro, lambda ev: self.document.begin_macro(ev.text))
+        bus.subscribe(EndMacro, lambda _ev: self.document.end_macro())
+        bus.subscribe(EndGesture, lambda _ev: self.document.end_gesture())
+        bus.subscribe(Undo, lambda _ev: self._history(self.document.undo))
+        bus.subscribe(Redo, lambda _ev: self._history(self.document.redo))
 
-    def on_command(self, command: Command | str) -> None:
-        session = self.ctx.session
-        if isinstance(command, str):  # macro markers from the tool
-            if command.startswith("begin:"):
-                session.stack.begin_macro(command[6:])
-            elif command == "end" and session.stack.in_macro():
-                session.stack.end_macro()
-            return
-        applied = session.apply(command)
-        if applied and self.ctx.tool is not None:
-            self.ctx.tool.applied(command)
-            self.ctx.tool.clamp_selection()
+    def _apply(self, event: ApplyCommand) -> None:
+        if self.document.apply(event.command):
+            self.tool.applied(event.command)
+            self.tool.clamp_selection()
 
-    def on_request(self, request: str) -> None:
-        session = self.ctx.session
-        if request == "undo":
-            session.undo()
-        elif request == "redo":
-            session.redo()
-        elif request == "end-gesture":
-            session.end_gesture()
-        else:
-            self.ctx.requests.append(request)
-        if self.ctx.tool is not None:
-            self.ctx.tool.clamp_selection()
+    def _history(self, step) -> None:
+        step()
+        self.tool.clamp_selection()
 
     def process(self) -> None:
-        pass  # everything happens in the event handlers, in the order the tool sent them
+        if not self.tool.dragging_point and self.document.autosave_due():
+            self.document.autosave()

@@ -5,8 +5,11 @@ from __future__ import annotations
 import esper
 
 from gforce.components.car import Car
-from gforce.context import EDITOR
 from gforce.gfx.scene import Hud, Menu
+from gforce.state import Mode
+
+from .race import race_hud
+from .regen import point_kinds
 
 RACE_KEYS = [
     ("W / Up", "accelerate"),
@@ -15,6 +18,7 @@ RACE_KEYS = [
     ("Shift", "boost (heats the engine)"),
     ("R", "back to the last checkpoint"),
     ("Tab", "edit this track"),
+    ("Ctrl+S / Ctrl+O", "save / open a track"),
     ("Esc", "pause menu"),
     ("F11", "fullscreen"),
 ]
@@ -28,26 +32,23 @@ EDITOR_KEYS = [
     ("Delete", "remove the selected point"),
     ("C  /  L", "checkpoint on a joint / close or open the loop"),
     ("Ctrl+Z / Ctrl+Y", "undo / redo (a whole drag is one step)"),
-    ("Ctrl+S F5 / Ctrl+O F6", "save / open"),
-    ("Ctrl+N", "new track"),
+    ("Ctrl+S F5 / Ctrl+O F6", "save / open (in the race too)"),
+    ("Ctrl+Shift+S / Ctrl+N", "save as / new track"),
     ("Home  /  F", "view the whole track / the selected point"),
     ("Tab / F2", "race this track"),
     ("Esc", "menu"),
 ]
 
 
-def editor_status(ctx) -> str:
+def editor_status(document, selected: int | None, status: str) -> str:
     """The editor's status line: the selected point (index, kind, position, roll, width), or
     the track in brief; then the latest message (a refusal, undo, saved...)."""
-    session, tool = ctx.session, ctx.tool
-    track = session.track
+    track = document.track
     parts = []
-    if tool is not None and tool.selected is not None and tool.selected < len(track.points):
-        from gforce.systems.regen import point_kinds
-
-        i = tool.selected
+    if selected is not None and selected < len(track.points):
+        i = selected
         p = track.points[i]
-        kind = point_kinds(track)[i]
+        kind = point_kinds(track)[i].value
         if i == track.segments[0][0]:
             kind = "start"
         elif kind == "end":
@@ -61,39 +62,40 @@ def editor_status(ctx) -> str:
         )
     else:
         shape = "circuit" if track.closed else "sprint"
-        length = session.geometry.length if session.geometry is not None else 0.0
         size = f"{len(track.points)} points in {len(track.segments)} segments"
-        parts.append(f"{shape} of {length:.0f} m, {size} · click a point to select it · F1 keys")
-    message = session.status.current()
-    if message:
-        parts.append(message)
+        parts.append(f"{shape} of {document.geometry.length:.0f} m, {size} · click a point to "
+                     "select it · F1 keys")  # fmt: skip
+    if status:
+        parts.append(status)
     return "   ·   ".join(parts)
 
 
 class HudSystem(esper.Processor):
-    def __init__(self, ctx, race_hud=None):
-        self.ctx = ctx
-        self.race_hud = race_hud  # fills the race part: (ctx, car, hud) -> None
-        self.hud = Hud()
+    """Fills the HudFrame resource: title, status line, help, the open dialog and, racing,
+    the race's speed, timers, splits and banners."""
+
+    def __init__(self, ui, clock, document, tool, race_state, hud_frame):
+        self.ui, self.clock, self.document, self.tool = ui, clock, document, tool
+        self.race_state, self.hud_frame = race_state, hud_frame
 
     def process(self) -> None:
-        ctx = self.ctx
+        ui, doc = self.ui, self.document
         hud = Hud()
-        name = ctx.session.track.name
-        if ctx.mode == EDITOR:
-            hud.title = f"EDITOR — {name}{' •' if ctx.session.dirty else ''}"
-            hud.status = editor_status(ctx)
-            hud.help = EDITOR_KEYS if ctx.show_help else None
+        name = doc.track.name
+        message = doc.status.current()
+        if ui.mode is Mode.EDITOR:
+            hud.title = f"EDITOR — {name}{' •' if doc.dirty else ''}"
+            hud.status = editor_status(doc, self.tool.selected, message)
+            hud.help = EDITOR_KEYS if ui.show_help else None
         else:
             hud.title = name
-            hud.help = RACE_KEYS if ctx.show_help else None
-            hud.status = ctx.session.status.current()
+            hud.help = RACE_KEYS if ui.show_help else None
+            hud.status = message
             for _, car in esper.get_component(Car):
-                if self.race_hud:
-                    self.race_hud(ctx, car, hud)
+                race_hud(self.race_state, car, hud, self.clock.time)
                 break
-        if ctx.dialog is not None:
-            d = ctx.dialog
+        if ui.dialog is not None:
+            d = ui.dialog
             title = d.title + (f"  ({d.hint})" if d.hint else "")
             hud.menu = Menu(title, d.rows(), d.highlighted())
-        self.hud = hud
+        self.hud_frame.hud = hud

@@ -1,5 +1,6 @@
-"""Modes and requests: Tab between race and editor, the pause menu, help, fullscreen, and the
-file flows (save, save as, open, new, quit) that never drop unsaved work without asking."""
+"""Modes and files: Tab between race and editor, the pause menu, help, fullscreen, and the
+file flows (save, save as, open, new, quit) that work in both modes and never drop unsaved
+work without asking."""
 
 from __future__ import annotations
 
@@ -9,197 +10,177 @@ from pathlib import Path
 import esper
 import numpy as np
 
+from gforce import files, resources
+from gforce.components.car import Car
 from gforce.intents import Key, Quit, Resize
-from gforce import resources
-from gforce.context import EDITOR, RACE
-from gforce.session import clear_recovery, new_track, read_recovery, sanitize_name
-from gforce.track.model import TrackError
-from gforce.track.trackfile import load_track
+from gforce.document import OpenResult, SaveResult, new_track
+from gforce.events import Request, Requested
+from gforce.state import Mode
 
 from .ui import Dialog
 
 CAR_VIEW_DISTANCE = 80.0  # Tab from the race: the editor looks at the car from this far
+# Keys that mean the same in the race and the editor (Ctrl held or not).
+FILE_KEYS = {("s", True): Request.SAVE, ("f5", False): Request.SAVE,
+             ("o", True): Request.OPEN, ("f6", False): Request.OPEN,
+             ("n", True): Request.NEW}  # fmt: skip
 
 
 class ModeSystem(esper.Processor):
-    def __init__(self, ctx, window=None, on_race_start=None):
-        self.ctx = ctx
-        self.window = window
-        self.on_race_start = on_race_start  # (re)starts the race on the current track
+    def __init__(self, ui, intents, view, document, tool, bus, window=None, recovery=None):
+        self.ui, self.intents, self.view = ui, intents, view
+        self.document, self.tool, self.bus = document, tool, bus
+        self.window, self.recovery = window, recovery
         self._title = ""
+        bus.subscribe(Requested, lambda ev: self.handle(ev.request))
+        ui.on_exit(Mode.EDITOR, self._leave_editor)
+        ui.on_enter(Mode.EDITOR, self._look_at_car)
         self.frame_track()
 
     def frame_track(self) -> None:
         """The editor's view of a track just opened: its start, close enough to see the road."""
-        ctx = self.ctx
-        if ctx.tool is not None:
-            ctx.tool.frame_start(ctx.session.geometry, ctx.size)
+        self.tool.frame_start(self.document.geometry, self.view.size)
 
-    # --- per frame --------------------------------------------------------------------------
+    # --- per frame ----------------------------------------------------------------------------
     def process(self) -> None:
-        ctx = self.ctx
-        for intent in ctx.intents:
+        for intent in list(self.intents):
             if isinstance(intent, Quit):
-                self.request_quit()
+                self.handle(Request.QUIT)
             elif isinstance(intent, Resize):
-                ctx.size = intent.size
-            elif isinstance(intent, Key) and ctx.dialog is None:
+                self.view.size = intent.size
+            elif isinstance(intent, Key) and self.ui.dialog is None:
                 self._global_key(intent)
-        requests, ctx.requests = ctx.requests, []
-        for request in requests:
-            self.handle(request)
-        dragging = ctx.tool is not None and ctx.tool.dragging_point
-        if not dragging and ctx.session.autosave_due():
-            ctx.session.autosave()
-        title = ctx.session.title()
+        title = self.document.title()
         if self.window is not None and title != self._title:
             self.window.set_title(title)
             self._title = title
 
     def _global_key(self, ev: Key) -> None:
-        ctx = self.ctx
-        if ev.key == "f11" and self.window is not None:
+        ui = self.ui
+        request = FILE_KEYS.get((ev.key, ev.ctrl))
+        if ev.key == "s" and ev.ctrl and ev.shift:
+            request = Request.SAVE_AS
+        if request is not None:
+            self.handle(request)
+        elif ev.key == "f11" and self.window is not None:
             self.window.toggle_fullscreen()
-            ctx.size = self.window.size
+            self.view.size = self.window.size
         elif ev.key == "f1":
-            ctx.show_help = not ctx.show_help
+            ui.show_help = not ui.show_help
         elif ev.key == "escape":
-            if ctx.show_help:
-                ctx.show_help = False
+            if ui.show_help:
+                ui.show_help = False
             else:
                 self.pause_menu()
-        elif ctx.mode == RACE and ev.key == "tab":
-            self.handle("editor")
+        elif ev.key in ("tab", "f2"):
+            self.handle(Request.EDITOR if ui.mode is Mode.RACE else Request.RACE)
 
-    # --- requests ---------------------------------------------------------------------------
-    def handle(self, request: str) -> None:
+    # --- requests -----------------------------------------------------------------------------
+    def handle(self, request: Request) -> None:
         handlers = {
-            "race": self.to_race,
-            "editor": self.to_editor,
-            "save": self.save,
-            "save-as": self.save_as_dialog,
-            "open": lambda: self.unless_unsaved(self.open_dialog),
-            "new": lambda: self.unless_unsaved(self.new),
-            "quit": self.request_quit,
+            Request.RACE: lambda: self.ui.switch(Mode.RACE),
+            Request.EDITOR: lambda: self.ui.switch(Mode.EDITOR),
+            Request.RESTART: self.restart,
+            Request.SAVE: self.save,
+            Request.SAVE_AS: self.save_as_dialog,
+            Request.OPEN: lambda: self.unless_unsaved(self.open_dialog),
+            Request.NEW: lambda: self.unless_unsaved(self.new),
+            Request.QUIT: self.request_quit,
         }
         handler = handlers.get(request)
         if handler:
             handler()
 
-    def to_race(self) -> None:
-        ctx = self.ctx
-        if ctx.tool is not None:
-            ctx.tool.release()
-        ctx.session.end_gesture()
-        if ctx.session.dirty:
-            ctx.session.autosave()  # switching to race writes the recovery file
-        ctx.switch_mode(RACE)
-        ctx.paused = False
-        if self.on_race_start:
-            self.on_race_start()
+    def restart(self) -> None:
+        """The race again from the start line (the race system starts it on entering)."""
+        self.ui.switch(Mode.RACE)
 
-    def to_editor(self) -> None:
-        ctx = self.ctx
-        ctx.switch_mode(EDITOR)
-        ctx.paused = False
-        car = self.car_state()
-        if car is not None and ctx.orbit is not None:  # look over the car, the way it faces
-            ctx.orbit.target = np.array(car.position, dtype=np.float64)
-            ctx.orbit.distance = CAR_VIEW_DISTANCE
-            fwd = np.asarray(car.forward, dtype=np.float64)
-            if np.hypot(fwd[0], fwd[2]) > 1e-6:
-                ctx.orbit.yaw = float(np.degrees(np.arctan2(-fwd[0], -fwd[2]))) % 360.0
-            ctx.orbit.pitch = 35.0
+    def _leave_editor(self) -> None:
+        for event in self.tool.release():
+            self.bus.send(event)
+        self.document.end_gesture()
+        if self.document.dirty:
+            self.document.autosave()  # leaving the editor writes the crash-recovery file
 
-    def car_state(self):
-        from gforce.components.car import Car
-
+    def _look_at_car(self) -> None:
+        """Tab from the race: the editor looks over the car, the way it faces."""
         for _, car in esper.get_component(Car):
-            return car.state
-        return None
-
-    def car_position(self):
-        car = self.car_state()
-        return None if car is None else car.position
+            orbit = self.view.orbit
+            orbit.target = np.array(car.state.position, dtype=np.float64)
+            orbit.distance = CAR_VIEW_DISTANCE
+            fwd = np.asarray(car.state.forward, dtype=np.float64)
+            if np.hypot(fwd[0], fwd[2]) > 1e-6:
+                orbit.yaw = float(np.degrees(np.arctan2(-fwd[0], -fwd[2]))) % 360.0
+            orbit.pitch = 35.0
+            return
 
     def pause_menu(self) -> None:
-        ctx = self.ctx
-        ctx.paused = True
+        ui = self.ui
+        ui.paused = True
 
         def resume():
-            ctx.paused = False
+            ui.paused = False
 
-        other = ("Edit this track", self.to_editor) if ctx.mode == RACE else \
-            ("Race this track", self.to_race)  # fmt: skip
-        items = [("Resume", resume), other]
-        if ctx.mode == RACE:
-            items.append(("Restart race", lambda: (resume(), self.on_race_start and
-                                                   self.on_race_start())))  # fmt: skip
+        def then(request: Request):
+            return lambda: (resume(), self.handle(request))
+
+        if ui.mode is Mode.RACE:
+            items = [("Resume", resume), ("Restart race", then(Request.RESTART)),
+                     ("Edit this track", then(Request.EDITOR))]  # fmt: skip
         else:
-            items += [("Save", lambda: (resume(), self.handle("save"))),
-                      ("New track", lambda: (resume(), self.handle("new")))]  # fmt: skip
-        items += [("Open track...", lambda: (resume(), self.handle("open"))),
-                  ("Keys", lambda: (resume(), setattr(ctx, "show_help", True))),
-                  ("Quit", lambda: (resume(), self.request_quit()))]  # fmt: skip
-        ctx.dialog = Dialog("Paused", items, on_cancel=resume)
+            items = [("Resume", resume), ("Race this track", then(Request.RACE)),
+                     ("Re-place ground and scenery", lambda: (resume(), self.place_world()))]  # fmt: skip
+        items += [("Save", then(Request.SAVE)), ("Save as...", then(Request.SAVE_AS)),
+                  ("Open track...", then(Request.OPEN)), ("New track", then(Request.NEW)),
+                  ("Keys", lambda: (resume(), setattr(ui, "show_help", True))),
+                  ("Quit", then(Request.QUIT))]  # fmt: skip
+        ui.dialog = Dialog("Paused", items, on_cancel=resume)
 
-    # --- files ------------------------------------------------------------------------------
+    def place_world(self) -> None:
+        self.bus.send(Requested(Request.PLACE_WORLD))
+
+    # --- files --------------------------------------------------------------------------------
     def save(self, then=None) -> None:
-        session = self.ctx.session
-        try:
-            result = session.save()
-        except TrackError as err:
-            session.status.show(_brief(err, session.path), 8.0)
-            return
-        if result == "ask-name":
+        result = self.document.save()
+        if result is SaveResult.NEEDS_NAME:
             self.save_as_dialog(then)
-        elif then:
+        elif result is SaveResult.SAVED and then:
             then()
 
     def save_as_dialog(self, then=None, text: str | None = None) -> None:
-        session = self.ctx.session
-        start = session.path.stem if session.path else sanitize_name(session.track.name)
-        if session.shipped:
+        doc = self.document
+        start = doc.path.stem if doc.path else doc.track.name
+        if doc.shipped:
             start = f"my {start}"
         if text is not None:
             start = text
-
-        def submit(name: str) -> None:
-            self._save_as(name, then)
-
+        folder = files.display_name(str(files.user_tracks_dir()))
         names = [(p.stem, None) for p in _user_tracks()]
-        self.ctx.dialog = Dialog("Save track as", names, selected=-1, text=start,
-                                 on_text=submit, hint="Enter saves, Esc cancels")  # fmt: skip
+        self.ui.dialog = Dialog("Save track as", names, selected=-1, text=start,
+                                on_text=lambda name: self._save_as(name, then),
+                                hint=f"into {folder} · Enter saves, Esc cancels")  # fmt: skip
 
     def _save_as(self, name: str, then, overwrite: bool = False) -> None:
-        session, ctx = self.ctx.session, self.ctx
-        try:
-            result = session.save_as(name, overwrite=overwrite)
-        except TrackError as err:
-            session.status.show(_brief(err, session.save_as_target(name)), 8.0)
-            ctx.dialog = None
-            return
-        if result == "bad-name":
-            session.status.show("type a name made of letters, digits, spaces, - or _")
-            return
-        if result == "exists":
-            target = session.save_as_target(name)
-            ctx.dialog = Dialog(f"{target.name} exists: overwrite it?", [
+        result = self.document.save_as(name, overwrite=overwrite)
+        if result is SaveResult.BAD_NAME:
+            return  # the dialog stays open; the status line says what is wrong with the name
+        if result is SaveResult.EXISTS:
+            target = self.document.save_as_target(name)
+            self.ui.dialog = Dialog(f"{files.display_name(target.name)} exists: overwrite it?", [
                 ("Overwrite", lambda: self._save_as(name, then, overwrite=True)),
                 ("Cancel", lambda: self.save_as_dialog(then, name)),
             ])  # fmt: skip
             return
-        ctx.dialog = None
-        if then:
+        self.ui.dialog = None
+        if result is SaveResult.SAVED and then:
             then()
 
     def unless_unsaved(self, action) -> None:
         """Run action, asking first (save / discard / cancel) if there are unsaved changes."""
-        session = self.ctx.session
-        if not session.dirty:
+        if not self.document.dirty:
             action()
             return
-        self.ctx.dialog = Dialog("Unsaved changes", [
+        self.ui.dialog = Dialog("Unsaved changes", [
             ("Save them first", lambda: self.save(then=action)),
             ("Discard them", action),
             ("Cancel", None),
@@ -207,69 +188,66 @@ class ModeSystem(esper.Processor):
 
     def open_dialog(self) -> None:
         items = [(f"{p.stem}  (shipped)", _opener(self, p)) for p in resources.shipped_tracks()]
-        items += [(f"{p.stem}  (yours)", _opener(self, p)) for p in _user_tracks()]
-        self.ctx.dialog = Dialog("Open track", items, hint="Enter opens, Esc cancels")
+        items += [(f"{files.display_name(p.stem)}  (yours)", _opener(self, p))
+                  for p in _user_tracks()]  # fmt: skip
+        self.ui.dialog = Dialog("Open track", items, hint="Enter opens, Esc cancels")
 
     def open_path(self, path: Path) -> None:
-        session = self.ctx.session
-        try:
-            track = load_track(path)
-        except TrackError as err:
-            session.status.show(_brief(err, path), 8.0)
-            return
-        if session.replace(track, Path(path)):
+        if self.document.open_file(Path(path)) is OpenResult.OPENED:
             self._after_replace()
-            session.status.show(f"opened {Path(path).name}", 3.0)
 
     def new(self) -> None:
-        if self.ctx.session.replace(new_track(), None):
+        if self.document.replace(new_track(), None):
             self._after_replace()
-            self.ctx.session.status.show("a new track: E+drag from its end adds a segment", 6.0)
+            self.document.status.show("a new track: E+drag from its end adds a segment", 6.0)
 
     def _after_replace(self) -> None:
-        ctx = self.ctx
-        if ctx.tool is not None:
-            ctx.tool.release()
-            ctx.tool.selected = None
+        for event in self.tool.release():
+            self.bus.send(event)
+        self.tool.selected = None
         self.frame_track()
-        if ctx.mode == RACE and self.on_race_start:
-            ctx.session.rebuild()
-            self.on_race_start()
+        if self.ui.mode is Mode.RACE:
+            self.restart()  # race the track just opened
 
     def request_quit(self) -> None:
         def leave():
-            if self.ctx.session.recovery_written:
-                clear_recovery()
-            self.ctx.quit = True
+            self.document.discard_autosave()
+            self.ui.quit = True
 
         self.unless_unsaved(leave)
 
+    # --- crash recovery -----------------------------------------------------------------------
     def offer_recovery(self) -> bool:
-        """After a crash: offer the autosaved track. True if a dialog was opened."""
-        found = read_recovery()
-        if found is None:
+        """At launch: offer the autosave a crashed game left (one at a time, newest first).
+        True if a dialog was opened."""
+        if self.recovery is None:
             return False
-        track, original = found
+        found = self.recovery.stale()
+        for problem in found.problems:
+            self.document.status.show(problem, 8.0)
+        if not found.recoveries:
+            return False
+        rec = found.recoveries[0]
 
         def restore():
-            session = self.ctx.session
-            if session.replace(track, original, saved=False):
-                session.recovery_written = True  # this session looks after the file now
+            doc = self.document
+            if doc.replace(rec.track, rec.original, saved=False):
+                self.recovery.adopt(rec)  # this game looks after it from now on
+                doc.recovery_written = True
                 self._after_replace()
-                session.status.show("restored the unsaved track: save it with Ctrl+S", 8.0)
+                doc.status.show("restored the unsaved track: save it with Ctrl+S", 8.0)
 
-        stamp = time.strftime("%H:%M", time.localtime(_recovery_time()))
-        self.ctx.dialog = Dialog(f"Restore unsaved work on {track.name!r} from {stamp}?", [
+        def discard():
+            self.recovery.discard(rec)
+            self.offer_recovery()  # the next one, if a second crash left another
+
+        stamp = time.strftime("%d %b %H:%M", time.localtime(rec.written))
+        name = files.display_name(rec.name)
+        self.ui.dialog = Dialog(f"Restore unsaved work on {name!r} from {stamp}?", [
             ("Restore it", restore),
-            ("Discard it", clear_recovery),
+            ("Discard it", discard),
         ], on_cancel=None)  # fmt: skip
         return True
-
-
-def _brief(err: Exception, path: Path | None) -> str:
-    """A file error for the status line: the file's name rather than its whole path."""
-    text = str(err)
-    return text.replace(str(path), Path(path).name) if path is not None else text
 
 
 def _opener(system: ModeSystem, path: Path):
@@ -277,14 +255,8 @@ def _opener(system: ModeSystem, path: Path):
 
 
 def _user_tracks() -> list[Path]:
-    folder = resources.user_tracks_dir()
-    return sorted(folder.glob("*.trk")) if folder.is_dir() else []
-
-
-def _recovery_time() -> float:
-    from gforce.session import recovery_path
-
+    folder = files.user_tracks_dir()
     try:
-        return recovery_path().stat().st_mtime
+        return sorted(p for p in folder.glob("*.trk") if p.is_file()) if folder.is_dir() else []
     except OSError:
-        return time.time()
+        return []

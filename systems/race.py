@@ -1,126 +1,205 @@
-"""The time trial in the game: starts the race on the current track, runs its rules after
-every physics step, and says what the HUD and the gates show."""
+"""The time trial in the game: starts the race (gforce.sim.RaceSim, the same simulation
+`gforce drive` steps) when the race mode is entered, keeps the physics world's collision index
+in step with the TrackChunk entities, follows the race's events (banners, checkpoint gate
+states, stats) and says what the HUD shows."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import esper
-import numpy as np
 
 from gforce.components.car import Car
 from gforce.components.race import Checkpoint
-from gforce.context import DT
+from gforce.components.track import TrackChunk
+from gforce.events import TrackChanged
 from gforce.gfx.hud import format_diff, format_time
-from gforce.gfx.scene import CHECKPOINT, FINISH, IDLE, NEXT, PASSED, START, Gate, Split
-from gforce.physics.autopilot import Autopilot
-from gforce.physics.car import Controls, new_car, place
+from gforce.gfx.scene import GateKind, GateState, Split
 from gforce.physics.world import World
-from gforce.race import Race, RecordStore
+from gforce.race import (
+    CarReset,
+    CheckpointPassed,
+    Go,
+    LapCompleted,
+    RacePhase,
+    RecordsNotSaved,
+    RecordStore,
+    SprintFinished,
+)
+from gforce.sim import RaceSim
+from gforce.state import Mode
+from gforce.track.model import TrackError
 
 BANNER_SECONDS = 3.0
+RACE_EVENTS = (Go, CheckpointPassed, LapCompleted, SprintFinished, CarReset, RecordsNotSaved)
 
 
-class RaceSystem:
-    """The race on the current track; the physics system calls it after every step."""
+@dataclass
+class Banner:
+    text: str
+    subtext: str
+    until: float  # game time
 
-    def __init__(self, ctx):
-        self.ctx = ctx
-        self.race: Race | None = None
-        self.autopilot: Autopilot | None = None
-        self.banner: tuple[str, str, float] | None = None  # text, subtext, shown until
 
-    # --- lifecycle --------------------------------------------------------------------------
+@dataclass
+class RaceState:
+    """The race resource: the simulation (None: no race), the banner shown, and the physics
+    world, kept between races and refreshed from the chunk entities after edits."""
+
+    sim: RaceSim | None = None
+    banner: Banner | None = None
+    world: World | None = None
+    world_stale: bool = True
+
+
+def entity_chunks() -> list:
+    """The TrackChunk entities' chunks in driving order: what physics collides with."""
+    found = [tc.data for _, tc in esper.get_component(TrackChunk)]
+    found.sort(key=lambda c: (c.segment, c.tri_start))
+    return found
+
+
+class RaceSystem(esper.Processor):
+    def __init__(self, ui, clock, view, document, race_state, stats, settings, bus):
+        self.ui, self.clock, self.view, self.document = ui, clock, view, document
+        self.state, self.stats, self.settings = race_state, stats, settings
+        self._start_pending = False
+        ui.on_enter(Mode.RACE, self.request_start)
+        bus.subscribe(TrackChanged, self._track_changed)
+        for kind in RACE_EVENTS:
+            bus.subscribe(kind, self._on_race_event)
+
+    def _track_changed(self, _event: TrackChanged) -> None:
+        self.state.world_stale = True
+
+    # --- lifecycle ----------------------------------------------------------------------------
     def world(self) -> World:
-        ctx = self.ctx
-        if ctx.physics_world is None or ctx.physics_world.geom is not ctx.session.geometry:
-            ctx.physics_world = World(ctx.session.geometry)
-        return ctx.physics_world
+        """The physics world of the document's geometry, its collision index built from the
+        TrackChunk entities (again only when the track changed since)."""
+        state, geom = self.state, self.document.geometry
+        if state.world is None or state.world.geom is not geom:
+            state.world = World(geom, chunks=entity_chunks())
+        elif state.world_stale:
+            state.world.rebuild(entity_chunks())
+        state.world_stale = False
+        return state.world
+
+    def request_start(self) -> None:
+        """Entering the race: it starts in this frame's race step, after the regeneration
+        system has brought the chunk entities up to date with the track."""
+        self._start_pending = True
 
     def start(self) -> None:
         """(Re)start the race from the start line with a 3-2-1 countdown."""
-        ctx = self.ctx
-        ctx.session.rebuild()
-        geom = ctx.session.geometry
-        world = self.world()
-        self.race = Race(geom, laps=None, store=RecordStore(ctx.session.track))
-        ctx.race = self.race
-        self.autopilot = Autopilot(geom, boost=True) if ctx.autopilot else None
-        state = new_car(world, 0.0)
+        self._start_pending = False
+        doc, state = self.document, self.state
+        try:
+            sim = RaceSim(doc.geometry, laps=None, autopilot=self.settings.autopilot,
+                          boost=True, store=RecordStore(doc.track), world=self.world())  # fmt: skip
+        except TrackError as err:
+            doc.status.show(f"cannot race this track: {err}", 8.0)
+            state.sim = None
+            return
+        state.sim, state.banner = sim, None
         for ent, _ in list(esper.get_component(Car)):
             esper.delete_entity(ent, immediate=True)
-        esper.create_entity(Car(state, state.copy(), autopilot=ctx.autopilot))
+        esper.create_entity(Car(sim.car, sim.previous))
+        self._make_checkpoints(sim)
+        self.view.chase.reset(sim.car.forward, sim.car.up)
+
+    @staticmethod
+    def _make_checkpoints(sim: RaceSim) -> None:
         for ent, _ in list(esper.get_component(Checkpoint)):
             esper.delete_entity(ent, immediate=True)
-        for gate in self.race.gates:
-            esper.create_entity(Checkpoint(gate.index, -1, gate.s, gate.position, gate.right,
-                                           gate.up, gate.width))  # fmt: skip
-        if ctx.chase is not None:
-            ctx.chase.reset(state.forward, state.up)
-        self.banner = None
+        race = sim.race
+        for gate in race.gates:
+            kind = GateKind.CHECKPOINT
+            if gate.finish:
+                kind = GateKind.START if race.closed else GateKind.FINISH
+            esper.create_entity(Checkpoint(gate.index, gate.s, gate.position, gate.tangent,
+                                           gate.up, gate.width, kind))  # fmt: skip
+        if not race.closed:  # a sprint also shows its start line
+            pos, t, u, _, w = race.line.frame(0.0)
+            esper.create_entity(Checkpoint(-1, 0.0, pos, t, u, float(w), GateKind.START))
 
-    # --- per physics step -------------------------------------------------------------------
-    def moving(self) -> bool:
-        """The car moves between the start signal and the finish: a sprint ends at the very end
-        of its road, so the car stops there rather than roll off into the void."""
-        return self.race is not None and self.race.running
+    # --- each frame and each event ------------------------------------------------------------
+    def process(self) -> None:
+        if self.ui.mode is not Mode.RACE:
+            return
+        if self._start_pending:
+            self.start()
+        sim = self.state.sim
+        if sim is None:
+            return
+        race = sim.race
+        for _, cp in esper.get_component(Checkpoint):
+            if cp.order < 0:
+                continue  # a sprint's start line is never the one to drive through
+            if cp.order == race.next_gate and not race.finished:
+                cp.state = GateState.NEXT
+            elif cp.order < race.next_gate or race.finished:
+                cp.state = GateState.PASSED
+            else:
+                cp.state = GateState.IDLE
 
-    def controls_for(self, car: Car) -> Controls:
-        if car.autopilot and self.autopilot is not None:
-            c = self.autopilot.controls(car.state)
-            c.reset = car.controls.reset
-            return c
-        return car.controls
-
-    def after_step(self, car: Car, events) -> None:
-        ctx = self.ctx
-        for ev in self.race.update(car.state, events, DT):
-            ctx.events.append({"kind": ev.kind, "time": round(ev.time, 4), "lap": ev.lap,
-                               "gate": ev.gate})  # fmt: skip
-            if ev.kind in ("lap", "finish"):
-                ctx.laps.append({"time": ev.time, "splits": list(self.race.laps[-1].splits)})
-            if ev.kind == "finish":  # the sprint is over: the car stands on its finish line
-                place(car.state, self.world(), max(0.0, self.race.gates[-1].s - 0.5))
-                car.previous = car.state.copy()
-            self._announce(ev)
-
-    def _announce(self, ev) -> None:
-        now = self.ctx.time
-        diffs = []
-        if ev.diff_previous is not None:
-            diffs.append(f"{format_diff(ev.diff_previous)} to the last lap")
-        if ev.diff_best is not None:
-            diffs.append(f"{format_diff(ev.diff_best)} to the best")
-        sub = "   ".join(diffs)
-        if ev.kind == "go":
-            self.banner = ("GO!", "", now + 1.0)
-        elif ev.kind == "checkpoint":
-            self.banner = (f"CP {ev.gate + 1}  {format_time(ev.time)}", sub, now + BANNER_SECONDS)
-        elif ev.kind == "lap":
-            best = self.race.best is not None and abs(self.race.best.time - ev.time) < 1e-9
+    def _on_race_event(self, ev) -> None:
+        stats, now = self.stats, self.clock.time
+        stats.events.append(_stat(ev))
+        race = self.state.sim.race if self.state.sim is not None else None
+        if isinstance(ev, (LapCompleted, SprintFinished)) and race is not None and race.laps:
+            stats.laps.append({"time": ev.time, "splits": list(race.laps[-1].splits)})
+        if isinstance(ev, RecordsNotSaved):  # said once a race: the race goes on regardless
+            self.document.status.show(f"best times not saved: {ev.message}", 8.0)
+            return
+        sub = _diffs(ev)
+        if isinstance(ev, Go):
+            self.state.banner = Banner("GO!", "", now + 1.0)
+        elif isinstance(ev, CheckpointPassed):
+            self.state.banner = Banner(f"CP {ev.gate + 1}  {format_time(ev.time)}", sub,
+                                       now + BANNER_SECONDS)  # fmt: skip
+        elif isinstance(ev, LapCompleted):
+            best = race is not None and race.best is not None and \
+                abs(race.best.time - ev.time) < 1e-9  # fmt: skip
             title = f"LAP {ev.lap}  {format_time(ev.time)}" + ("  BEST!" if best else "")
-            self.banner = (title, sub, now + BANNER_SECONDS)
-        elif ev.kind == "finish":
-            self.banner = (f"FINISH  {format_time(ev.time)}", sub or "Tab: edit · Esc: menu",
-                           now + 1e9)  # fmt: skip
-
-    def fill_hud(self, ctx, car: Car, hud) -> None:
-        race_hud(ctx, car, hud, self.banner)
+            self.state.banner = Banner(title, sub, now + BANNER_SECONDS)
+        elif isinstance(ev, SprintFinished):
+            self.state.banner = Banner(f"FINISH  {format_time(ev.time)}",
+                                       sub or "Tab: edit · Esc: menu", now + 1e9)  # fmt: skip
 
 
-def race_hud(ctx, car: Car, hud, banner=None) -> None:
-    """Fill the race part of the HUD; banner: (text, subtext, shown until) or None."""
-    race = ctx.race
+def _stat(ev) -> dict:
+    """A race event as --stats writes it: its kind, and its time rounded to 0.1 ms."""
+    doc = ev.as_dict()
+    if isinstance(doc.get("time"), float):
+        doc["time"] = round(doc["time"], 4)
+    return doc
+
+
+def _diffs(ev) -> str:
+    diffs = []
+    if getattr(ev, "diff_previous", None) is not None:
+        diffs.append(f"{format_diff(ev.diff_previous)} to the last lap")
+    if getattr(ev, "diff_best", None) is not None:
+        diffs.append(f"{format_diff(ev.diff_best)} to the best")
+    return "   ".join(diffs)
+
+
+def race_hud(state: RaceState, car: Car, hud, now: float) -> None:
+    """Fill the race part of the HUD: speed and engine, timers, splits, the banner."""
     st = car.state
     hud.speed = abs(st.speed) * 3.6
     hud.engine_temp = st.engine_temp
     hud.boosting = st.boosting
     hud.overheated = st.overheated
-    if race is None:
+    if state.sim is None:
         return
+    race = state.sim.race
+    counting = race.phase is RacePhase.COUNTDOWN
     hud.lap = race.lap_number if race.closed else None
-    hud.lap_time = race.lap_time if race.phase != "countdown" else 0.0
+    hud.lap_time = 0.0 if counting else race.lap_time
     hud.best_lap = race.best.time if race.best else None
     hud.last_lap = race.laps[-1].time if race.laps else None
-    if race.phase == "countdown":
+    if counting:
         hud.countdown = race.countdown_number
     best, previous = race.best, (race.laps[-1] if race.laps else None)
 
@@ -129,29 +208,6 @@ def race_hud(ctx, car: Car, hud, banner=None) -> None:
 
     hud.splits = [Split(f"CP {i + 1}", t, diff(best, i, t), diff(previous, i, t))
                   for i, t in enumerate(race.splits)]  # fmt: skip
-    if banner and ctx.time < banner[2]:
-        hud.message, hud.submessage = banner[0], banner[1] or None
-
-
-def gates_of(ctx) -> list[Gate]:
-    race = ctx.race
-    if race is None or ctx.mode != "race":
-        return []
-    out = []
-    for gate in race.gates:
-        if gate.finish:
-            kind = FINISH if not race.closed else START
-        else:
-            kind = CHECKPOINT
-        if gate.index == race.next_gate and race.phase != "finished":
-            state = NEXT
-        elif gate.index < race.next_gate:
-            state = PASSED
-        else:
-            state = IDLE
-        out.append(Gate(np.asarray(gate.position), np.asarray(gate.tangent),
-                        np.asarray(gate.up), float(gate.width), kind, state))  # fmt: skip
-    if not race.closed:  # a sprint also shows its start line
-        pos, t, u, _, w = race.line.frame(0.0)
-        out.append(Gate(pos, t, u, float(w), START, IDLE))
-    return out
+    banner = state.banner
+    if banner is not None and now < banner.until:
+        hud.message, hud.submessage = banner.text, banner.subtext or None

@@ -1,4 +1,5 @@
-"""Rendering: hands the renderer this frame's camera, car, gates, editor overlays and HUD."""
+"""Rendering: hands the renderer this frame's camera, the track's chunk entities, the car,
+the checkpoint gates, the editor's overlays and the HUD."""
 
 from __future__ import annotations
 
@@ -6,63 +7,108 @@ import esper
 import numpy as np
 
 from gforce.components.car import Car
-from gforce.components.track import ControlPoint
-from gforce.context import EDITOR
+from gforce.components.race import Checkpoint
+from gforce.components.track import (
+    ControlPoint,
+    PointKind,
+    Segment,
+    SegmentBuffers,
+    Selected,
+    TrackChunk,
+)
+from gforce.events import Request, Requested, TrackChanged
 from gforce.gfx import mat
-from gforce.gfx.scene import Lines, Markers
+from gforce.gfx.chunk_table import ChunkTable
+from gforce.gfx.scene import Gate, Lines, Markers
+from gforce.state import Mode
 
 from .camera import interpolated_pose
 
 KIND_COLORS = {
-    "end": (1.0, 0.25, 0.2),  # start/finish line and open ends
-    "joint": (1.0, 0.85, 0.2),
-    "handle": (0.3, 0.85, 1.0),
-    "inner": (0.85, 0.85, 0.9),
+    PointKind.END: (1.0, 0.25, 0.2),  # start/finish line and open ends
+    PointKind.JOINT: (1.0, 0.85, 0.2),
+    PointKind.HANDLE: (0.3, 0.85, 1.0),
+    PointKind.INNER: (0.85, 0.85, 0.9),
 }
 SELECTED_COLOR = (1.0, 0.2, 1.0)
+FLAG_LIFT = np.array([0.0, 4.0, 0.0])  # a checkpoint flag floats this far above its joint
 
 
-def editor_overlays(ctx) -> list:
+def chunk_table() -> ChunkTable:
+    """The TrackChunk entities in drawing order, with their segments' GPU buffers."""
+    slots: dict[int, tuple[int, object]] = {
+        ent: (seg.index, buf.gpu)
+        for ent, (seg, buf) in esper.get_components(Segment, SegmentBuffers)
+    }
+    order = sorted(slots, key=lambda ent: slots[ent][0])
+    slot_of = {ent: i for i, ent in enumerate(order)}
+    chunks = [(slot_of[tc.segment], tc.data.tri_start, tc.data)
+              for _, tc in esper.get_component(TrackChunk) if tc.segment in slot_of]  # fmt: skip
+    chunks.sort(key=lambda c: (c[0], c[1]))
+    return ChunkTable.build([c[2] for c in chunks], [c[0] for c in chunks],
+                            [slots[ent][1] for ent in order])  # fmt: skip
+
+
+def gates() -> list[Gate]:
+    """The Checkpoint entities as the renderer's gate arches, in race order."""
+    found = sorted(esper.get_component(Checkpoint), key=lambda ec: ec[1].order)
+    return [Gate(cp.position, cp.tangent, cp.up, float(cp.width), cp.kind, cp.state)
+            for _, cp in found]  # fmt: skip
+
+
+def editor_overlays(checkpoint_joints) -> list:
+    """Markers on the ControlPoint entities (the Selected one highlighted), the control
+    polygon of every Segment entity, and a flag over each checkpoint joint."""
     points = sorted(esper.get_component(ControlPoint), key=lambda ec: ec[1].index)
     if not points:
         return []
     pos = np.array([cp.position for _, cp in points])
     colors = np.array([KIND_COLORS[cp.kind] for _, cp in points])
-    sizes = np.full(len(points), 13.0)
-    for i, (_, cp) in enumerate(points):
-        if cp.kind in ("joint", "end"):
-            sizes[i] = 16.0
-    selected = ctx.tool.selected if ctx.tool is not None else None
-    if selected is not None and selected < len(points):
-        colors[selected] = SELECTED_COLOR
-        sizes[selected] = 20.0
-    pairs = []
-    for seg in ctx.session.track.segments:
-        for a, b in zip(seg[:-1], seg[1:], strict=True):
-            pairs += [pos[a], pos[b]]
-    out = [Lines(np.array(pairs), (1.0, 1.0, 1.0, 0.7), 1.5, pairs=True)]
-    cps = ctx.session.track.checkpoints
-    if cps:
-        lifted = pos[cps] + np.array([0.0, 4.0, 0.0])  # a flag above each checkpoint joint
-        out.append(Markers(lifted, np.tile((0.2, 1.0, 0.4), (len(cps), 1)), 10.0))
+    sizes = np.array([16.0 if cp.kind in (PointKind.JOINT, PointKind.END) else 13.0
+                      for _, cp in points])  # fmt: skip
+    for ent, _ in esper.get_component(Selected):
+        cp = esper.try_component(ent, ControlPoint)
+        if cp is not None and cp.index < len(points):
+            colors[cp.index] = SELECTED_COLOR
+            sizes[cp.index] = 20.0
+    segments = sorted(esper.get_component(Segment), key=lambda ec: ec[1].index)
+    pairs = [pos[list(ab)] for _, seg in segments for ab in zip(seg.points[:-1], seg.points[1:],
+                                                                strict=True)]  # fmt: skip
+    out = []
+    if pairs:
+        out.append(Lines(np.concatenate(pairs), (1.0, 1.0, 1.0, 0.7), 1.5, pairs=True))
+    joints = [j for j in checkpoint_joints if 0 <= j < len(points)]
+    if joints:
+        out.append(Markers(pos[joints] + FLAG_LIFT, np.tile((0.2, 1.0, 0.4), (len(joints), 1)),
+                           10.0))  # fmt: skip
     out.append(Markers(pos, colors, sizes))
     return out
 
 
 class RenderSystem(esper.Processor):
-    def __init__(self, ctx, renderer, hud_system, gates=None):
-        self.ctx = ctx
-        self.renderer = renderer
-        self.hud_system = hud_system
-        self.gates = gates  # () -> list of scene.Gate
+    def __init__(self, ui, view, clock, document, hud_frame, renderer, bus):
+        self.ui, self.view, self.clock = ui, view, clock
+        self.document, self.hud_frame, self.renderer = document, hud_frame, renderer
+        self._table: ChunkTable | None = None
+        bus.subscribe(TrackChanged, self._stale)
+        bus.subscribe(Requested, self._requested)
+
+    def _requested(self, event: Requested) -> None:
+        if event.request is Request.PLACE_WORLD:  # "Re-place ground and scenery"
+            self.renderer.place_world(self.document.geometry)
+
+    def _stale(self, _event) -> None:
+        self._table = None  # rebuilt from the entities after the regeneration system ran
 
     def process(self) -> None:
-        ctx = self.ctx
+        if self._table is None:
+            self._table = chunk_table()
         car_matrix = None
         for _, car in esper.get_component(Car):
-            pos, fwd, up = interpolated_pose(car, ctx.alpha)
+            pos, fwd, up = interpolated_pose(car, self.clock.alpha)
             car_matrix = mat.from_frame(pos, fwd, up)
             break
-        overlays = editor_overlays(ctx) if ctx.mode == EDITOR else []
-        gates = self.gates() if self.gates else []
-        self.renderer.draw_frame(ctx.camera, car_matrix, gates, overlays, self.hud_system.hud)
+        racing = self.ui.mode is Mode.RACE
+        overlays = [] if racing else editor_overlays(self.document.track.checkpoints)
+        self.renderer.draw_frame(self.view.camera, car_matrix, gates() if racing else [],
+                                 overlays, self.hud_frame.hud, chunks=self._table)  # fmt: skip

@@ -54,35 +54,35 @@ class Dialog:
         inside = abs(pos[1] - (top + (100 + 50 * row) * k)) <= 20 * k
         return row if 0 <= row < n and inside else None
 
-    def _pointer(self, intent, ctx) -> None:
-        row = self.row_at(intent.pos, ctx.size)
+    def _pointer(self, intent, ui, size) -> None:
+        row = self.row_at(intent.pos, size)
         if row is None or (self.text is not None and isinstance(intent, PointerMove)):
             return  # hovering never takes the keyboard away from a text field
         offset = 1 if self.text is not None else 0
         self.selected = row - offset  # the text field is row 0, when there is one
         if isinstance(intent, PointerDown) and intent.button == 1 and self.selected >= 0:
-            self._activate(ctx)
+            self._activate(ui)
 
-    def _activate(self, ctx) -> None:
+    def _activate(self, ui) -> None:
         label, action = self.items[self.selected]
         if self.text is not None and action is None:
             self.text = label  # picking a listed track fills the name field
             self.selected = -1
             return
-        ctx.dialog = None
+        ui.dialog = None
         if action:
             action()
 
-    def handle(self, intent, ctx) -> None:
+    def handle(self, intent, ui, size) -> None:
         if isinstance(intent, (PointerDown, PointerMove)):
-            self._pointer(intent, ctx)
+            self._pointer(intent, ui, size)
             return
         if not isinstance(intent, Key):
             return
         k = intent.key
         first = -1 if self.text is not None else 0
         if k == "escape":
-            ctx.dialog = None
+            ui.dialog = None
             if self.on_cancel:
                 self.on_cancel()
         elif k in ("up", "[") and not (k == "[" and self.selected == -1):
@@ -94,7 +94,7 @@ class Dialog:
                 if self.on_text:
                     self.on_text(self.text or "")
             elif self.items:
-                self._activate(ctx)
+                self._activate(ui)
         elif self.selected == -1 and self.text is not None:
             if k == "backspace":
                 self.text = self.text[:-1]
@@ -105,16 +105,18 @@ class Dialog:
 class DialogSystem(esper.Processor):
     """While a dialog is open it gets every intent, and the game and editor get none."""
 
-    def __init__(self, ctx):
-        self.ctx = ctx
+    def __init__(self, ui, intents, view, input_state):
+        self.ui, self.intents, self.view, self.input = ui, intents, view, input_state
 
     def process(self) -> None:
-        ctx = self.ctx
-        if ctx.dialog is None:
+        self.input.menu_open = self.ui.dialog is not None  # a pad's A/B confirm and go back
+        if self.ui.dialog is None:
             return
-        intents, ctx.intents = ctx.intents, []
-        for intent in intents:
-            if ctx.dialog is None or isinstance(intent, (Quit, Resize)):
-                ctx.intents.append(intent)  # closed, or not the dialog's business
+        pending = list(self.intents)
+        self.intents.clear()
+        for intent in pending:
+            if self.ui.dialog is None or isinstance(intent, (Quit, Resize)):
+                self.intents.append(intent)  # closed, or not the dialog's business
                 continue
-            ctx.dialog.handle(intent, ctx)
+            self.ui.dialog.handle(intent, self.ui, self.view.size)
+        self.input.menu_open = self.ui.dialog is not None

@@ -30,6 +30,7 @@ from .scene import Environment, Gate, Hud
 from .scenery import SceneryRenderer
 from .sky import SkyRenderer
 from .textures import Textures
+from .chunk_table import ChunkTable
 from .track_renderer import TrackRenderer
 from .world import World, place_world
 
@@ -113,9 +114,12 @@ class Renderer:
 
     # --- frame --------------------------------------------------------------------------------
     def draw_frame(self, camera: Camera, car_matrix=None, gates: list[Gate] = (),
-                   overlays=(), hud: Hud | None = None) -> None:  # fmt: skip
-        """Draw one frame seen by `camera`: the car at `car_matrix` (mat.from_frame; None:
-        no car), scene.Gate arches, scene.Markers / scene.Lines overlays and a scene.Hud."""
+                   overlays=(), hud: Hud | None = None,
+                   chunks: ChunkTable | None = None) -> None:  # fmt: skip
+        """Draw one frame seen by `camera`: the track's `chunks` (the game passes its chunk
+        entities; None: every chunk of the track last given), the car at `car_matrix`
+        (mat.from_frame; None: no car), scene.Gate arches, scene.Markers / scene.Lines
+        overlays and a scene.Hud."""
         since = self._props_changed
         if since is not None and time.perf_counter() - since > PROPS_WAIT:
             self._follow_track()
@@ -141,7 +145,9 @@ class Renderer:
         GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
         if car_matrix is not None:
             self.car.draw(car_matrix)
-        self.track.draw(planes, eye, far)
+        if chunks is None:
+            chunks = self.track.own_table()
+        self.track.draw(planes, eye, far, chunks)
         self.gates.draw(list(gates), now)
         self.scenery.draw(planes, eye, far)
         self.ground.draw(eye, far)

@@ -3,13 +3,26 @@ look of the world. No logic and no OpenGL: the game's systems fill these in each
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
 
-# Gate kinds and states.
-START, CHECKPOINT, FINISH = "start", "checkpoint", "finish"
-NEXT, PASSED, IDLE = "next", "passed", "idle"
+
+class GateKind(enum.Enum):
+    START = "start"
+    CHECKPOINT = "checkpoint"
+    FINISH = "finish"
+
+
+class GateState(enum.Enum):
+    IDLE = "idle"
+    NEXT = "next"  # the gate to drive through
+    PASSED = "passed"
+
+
+START, CHECKPOINT, FINISH = GateKind.START, GateKind.CHECKPOINT, GateKind.FINISH
+NEXT, PASSED, IDLE = GateState.NEXT, GateState.PASSED, GateState.IDLE
 
 
 @dataclass
@@ -20,8 +33,8 @@ class Gate:
     forward: np.ndarray  # (3,) track tangent
     up: np.ndarray  # (3,) road normal
     width: float  # road width between the walls (m)
-    kind: str = CHECKPOINT  # START, CHECKPOINT or FINISH
-    state: str = IDLE  # NEXT (the one to drive through), PASSED or IDLE
+    kind: GateKind = GateKind.CHECKPOINT
+    state: GateState = GateState.IDLE
 
 
 @dataclass

@@ -16,6 +16,7 @@ import numpy as np
 from . import mat
 from .buffers import GpuMesh
 from .gl import GL
+from .chunk_table import ChunkTable
 from .shaders import Program
 from .supports import pillar_mesh, pillar_sites
 from .textures import CHECKER_LENGTH
@@ -37,7 +38,7 @@ def segment_vertices(mesh) -> np.ndarray:
 
 
 @dataclass
-class _Segment:
+class SegmentGpu:
     gpu: GpuMesh
     s_start: float
     tail_start: int  # triangles after the last chunk (end caps): drawn with the segment
@@ -50,7 +51,7 @@ class TrackRenderer:
     def __init__(self, textures):
         self.textures = textures
         self.program = Program("track")
-        self.segments: list[_Segment] = []
+        self.segments: list[SegmentGpu] = []
         self.pillars = GpuMesh(np.zeros(0, dtype=VERTEX), np.zeros((0, 3), np.uint32))
         self.centerline = None
         self.length = 0.0
@@ -97,20 +98,20 @@ class TrackRenderer:
         *attribs, tris = pillar_mesh(sites, ground_y)
         self.pillars.upload(track_vertices(*attribs), tris)
 
-    def _new_segment(self, g) -> _Segment:
+    def _new_segment(self, g) -> SegmentGpu:
         gpu = GpuMesh(segment_vertices(g.mesh), g.mesh.indices)
-        seg = _Segment(gpu, float(g.s_start), 0, 0, mesh=g.mesh)
+        seg = SegmentGpu(gpu, float(g.s_start), 0, 0, mesh=g.mesh)
         self._tail(seg, g)
         return seg
 
-    def _upload(self, seg: _Segment, g) -> None:
+    def _upload(self, seg: SegmentGpu, g) -> None:
         seg.gpu.upload(segment_vertices(g.mesh), g.mesh.indices)
         seg.uploads += 1
         seg.mesh = g.mesh
         self._tail(seg, g)
 
     @staticmethod
-    def _tail(seg: _Segment, g) -> None:
+    def _tail(seg: SegmentGpu, g) -> None:
         last = g.chunks[-1]
         seg.tail_start = last.tri_start + last.tri_count
         seg.tail_count = len(g.mesh.indices) - seg.tail_start
@@ -122,6 +123,7 @@ class TrackRenderer:
         self._seg = np.array([c.segment for c in chunks], dtype=np.int64)
         self._tri0 = np.array([c.tri_start for c in chunks], dtype=np.int64)
         self._tri1 = self._tri0 + np.array([c.tri_count for c in chunks], dtype=np.int64)
+        self._table: ChunkTable | None = None
         self.stats["chunks"] = len(chunks)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -131,18 +133,27 @@ class TrackRenderer:
         return (self._center - r).min(axis=0), (self._center + r).max(axis=0)
 
     # --- drawing ------------------------------------------------------------------------------
-    def visible_runs(self, planes, eye, far: float) -> list[tuple[float, int, int, int]]:
-        """(distance, segment, first triangle, end triangle) of each run of visible chunks."""
-        if not len(self._center):
+    def own_table(self) -> ChunkTable:
+        """Every chunk of the track last uploaded (for callers without chunk entities)."""
+        if self._table is None:
+            self._table = ChunkTable(self._center, self._radius, self._seg, self._tri0,
+                                     self._tri1, self.segments)  # fmt: skip
+        return self._table
+
+    def visible_runs(self, planes, eye, far: float,
+                     table: ChunkTable) -> list[tuple[float, int, int, int]]:  # fmt: skip
+        """(distance, slot, first triangle, end triangle) of each run of visible chunks."""
+        if not len(table):
+            self.stats["visible"] = 0
             return []
-        dist = np.linalg.norm(self._center - np.asarray(eye), axis=1) - self._radius
-        vis = mat.spheres_in_frustum(planes, self._center, self._radius) & (dist < far)
+        dist = np.linalg.norm(table.center - np.asarray(eye), axis=1) - table.radius
+        vis = mat.spheres_in_frustum(planes, table.center, table.radius) & (dist < far)
         idx = np.flatnonzero(vis)
         self.stats["visible"] = len(idx)
         if not len(idx):
             return []
         # A run breaks where the segment changes or the next chunk does not follow on.
-        seg, t0, t1 = self._seg[idx], self._tri0[idx], self._tri1[idx]
+        seg, t0, t1 = table.slot[idx], table.tri0[idx], table.tri1[idx]
         brk = np.flatnonzero((seg[1:] != seg[:-1]) | (t0[1:] != t1[:-1])) + 1
         starts = np.concatenate(([0], brk))
         ends = np.concatenate((brk, [len(idx)])) - 1
@@ -152,8 +163,11 @@ class TrackRenderer:
         runs.sort()
         return runs
 
-    def draw(self, planes, eye, far: float) -> None:
-        runs = self.visible_runs(planes, eye, far)
+    def draw(self, planes, eye, far: float, table: ChunkTable) -> None:
+        """Draw the visible chunks of `table`, nearest runs first, from their segments' GPU
+        buffers (table.buffers), then the pillars."""
+        self.stats["chunks"] = len(table)
+        runs = self.visible_runs(planes, eye, far, table)
         p = self.program.use()
         GL.glActiveTexture(GL.GL_TEXTURE0)
         GL.glBindTexture(GL.GL_TEXTURE_2D_ARRAY, self.textures.track)
@@ -164,7 +178,7 @@ class TrackRenderer:
         tails = set()
         triangles = 0
         for _, k, t0, t1 in runs:
-            seg = self.segments[k]
+            seg = table.buffers[k]
             seg.gpu.bind()
             p.set_float("u_s_start", seg.s_start)
             seg.gpu.draw(first=t0 * 3, count=(t1 - t0) * 3)

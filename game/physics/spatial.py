@@ -34,16 +34,18 @@ GRID_FROM = 800  # chunks: from here on a grid beats testing every chunk sphere
 
 
 class ChunkIndex:
-    def __init__(self, geom: TrackGeometry):
+    def __init__(self, geom: TrackGeometry, chunks: list[Chunk] | None = None):
         self._packed: dict[int, tuple[Chunk, collision.Triangles]] = {}
-        self.rebuild(geom)
+        self.rebuild(geom, chunks)
 
-    def rebuild(self, geom: TrackGeometry) -> None:
-        """Re-reads the chunks: call after the editor re-meshed segments. Chunks the rebuild
-        kept (the same objects: the generator makes new ones for a re-meshed segment) keep
-        their packed triangles, so an edit costs about its own segments (measured: 6 ms for
-        the default circuit, against 20 ms for packing all of it)."""
-        chunks = geom.chunks()
+    def rebuild(self, geom: TrackGeometry, chunks: list[Chunk] | None = None) -> None:
+        """Re-reads the chunks: call after the editor re-meshed segments. `chunks`: every
+        chunk of `geom` in driving order (the game passes its TrackChunk entities'); None
+        takes geom.chunks(). Chunks the rebuild kept (the same objects: the generator makes
+        new ones for a re-meshed segment) keep their packed triangles, so an edit costs about
+        its own segments (measured: 6 ms for the default circuit, against 20 ms for packing
+        all of it)."""
+        chunks = geom.chunks() if chunks is None else chunks
         if not chunks:
             empty = collision.pack(*(np.zeros((0, 3)),) * 3)
             self.all = self.drive = _Packed(empty, np.zeros(1, dtype=np.int64))

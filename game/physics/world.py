@@ -17,15 +17,16 @@ KILL_DEPTH = 30.0  # below the lowest point of the track a falling car is put ba
 
 
 class World:
-    def __init__(self, geom: TrackGeometry, gravity: float = GRAVITY):
+    def __init__(self, geom: TrackGeometry, gravity: float = GRAVITY, chunks=None):
+        """chunks: the collision chunks in driving order (None: geom.chunks())."""
         self.geom = geom
         self.gravity = np.array((0.0, -gravity, 0.0))
-        self.index = ChunkIndex(geom)
+        self.index = ChunkIndex(geom, chunks)
         self._measure()
 
-    def rebuild(self) -> None:
+    def rebuild(self, chunks=None) -> None:
         """After the editor re-meshed segments of the same geometry object."""
-        self.index.rebuild(self.geom)
+        self.index.rebuild(self.geom, chunks)
         self._measure()
 
     def _measure(self) -> None:

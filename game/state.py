@@ -1,0 +1,127 @@
+"""The game's resources: small typed singletons the app creates and hands to each system that
+uses them (Bevy's `Res<T>`). Entities and components hold per-thing data; these hold the rest.
+
+    Clock     frame time, game time and the render interpolation factor
+    Intents   this frame's input intents, in order (filled by the input system)
+    View      window size, the camera used this frame, the orbit and chase cameras
+    Ui        the mode (with enter/exit hooks), the open dialog, pause, help, quit
+    Status    the one-line status message and how long it shows
+    Stats     what --stats and the benchmarks read: race events, laps, rebuild timings
+    Settings  choices made at launch (autopilot)
+The input state (held keys, modifiers, pointer, gamepad) is gforce.intents.InputState; the
+track document is gforce.document.TrackDocument; the race is gforce.systems.race.RaceState.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from .events import EventBus, ModeChanged
+
+PHYSICS_HZ = 120
+DT = 1.0 / PHYSICS_HZ
+
+
+class Mode(enum.Enum):
+    RACE = "race"
+    EDITOR = "editor"
+
+
+@dataclass
+class Clock:
+    dt: float = 0.0  # seconds since the previous frame (clamped)
+    time: float = 0.0  # seconds of game time since the start
+    alpha: float = 0.0  # rendering between the last two physics states (0..1)
+    frame: int = 0
+
+
+class Intents(list):
+    """This frame's intents (gforce.intents), in the order they happened."""
+
+
+@dataclass
+class View:
+    size: tuple[int, int] = (1280, 720)
+    camera: Any = None  # the gfx Camera used this frame (picking reads it)
+    orbit: Any = None  # gforce.gfx.camera.OrbitCamera: the editor's view
+    chase: Any = None  # gforce.gfx.camera.ChaseCamera: behind the car
+
+
+@dataclass
+class Status:
+    text: str = ""
+    until: float = 0.0
+    clock: Callable[[], float] = time.monotonic
+
+    def show(self, text: str, seconds: float = 4.0) -> None:
+        self.text, self.until = text, self.clock() + seconds
+
+    def current(self) -> str:
+        return self.text if self.clock() < self.until else ""
+
+
+class Ui:
+    """The mode and the modal state. `switch(mode)` runs the old mode's exit hooks, then the new
+    mode's enter hooks (systems register them), then sends ModeChanged."""
+
+    def __init__(self, mode: Mode, bus: EventBus):
+        self.mode = mode
+        self.bus = bus
+        self.dialog: Any = None  # the open gforce.systems.ui.Dialog, or None
+        self.paused = False
+        self.show_help = False
+        self.quit = False
+        self._enter: dict[Mode, list[Callable[[], None]]] = {m: [] for m in Mode}
+        self._exit: dict[Mode, list[Callable[[], None]]] = {m: [] for m in Mode}
+
+    def on_enter(self, mode: Mode, hook: Callable[[], None]) -> None:
+        self._enter[mode].append(hook)
+
+    def on_exit(self, mode: Mode, hook: Callable[[], None]) -> None:
+        self._exit[mode].append(hook)
+
+    def switch(self, mode: Mode) -> None:
+        old = self.mode
+        for hook in self._exit[old]:
+            hook()
+        self.mode = mode
+        self.paused = False
+        for hook in self._enter[mode]:
+            hook()
+        self.bus.send(ModeChanged(old, mode))
+
+    def enter_current(self) -> None:
+        """At start-up: the first mode's enter hooks."""
+        for hook in self._enter[self.mode]:
+            hook()
+
+    @property
+    def modal(self) -> bool:
+        """A dialog or the pause menu holds the game still."""
+        return self.dialog is not None or self.paused
+
+
+@dataclass
+class Stats:
+    events: list[dict] = field(default_factory=list)  # race events, for --stats
+    laps: list[dict] = field(default_factory=list)  # finished laps, for --stats
+    rebuild_ms: list[float] = field(default_factory=list)  # entity + GPU sync per change
+    latency_ms: list[float] = field(default_factory=list)  # drag event → its mesh on the GPU
+    edit_started: float | None = None  # perf_counter when the drag event came in
+
+
+@dataclass
+class Settings:
+    autopilot: bool = False
+
+
+@dataclass
+class HudFrame:
+    """What the HUD shows this frame (gforce.gfx.scene.Hud): written by the HUD system, drawn
+    by the render system."""
+
+    hud: Any = None
