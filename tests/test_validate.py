@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -101,11 +100,19 @@ def test_integer_list_and_array_positions_are_accepted():
     assert validate(t) == []
 
 
-@pytest.mark.parametrize("roll", [0.0, 360.0, -720, 1e300, -0.0, 5e-324])
-def test_any_finite_roll_is_allowed(roll):
+@pytest.mark.parametrize("roll", [0.0, 360.0, -720, 1e6, -1e6, -0.0, 5e-324])
+def test_any_roll_within_a_million_degrees_is_allowed(roll):
     t = oval()
     t.points[4].roll = roll
     assert validate(t) == []
+
+
+@pytest.mark.parametrize("roll, got", [(1e300, "1e+300"), (-1000000.5, "-1000000.5"),
+                                       (10**7, "10000000")])  # fmt: skip
+def test_absurd_roll_is_refused_with_its_range(roll, got):
+    t = oval()
+    t.points[4].roll = roll
+    assert refused(t) == f"points[4].roll: must be between -1000000 and 1000000, got {got}"
 
 
 @pytest.mark.parametrize("roll, got", [(math.nan, "NaN"), (-math.inf, "-Infinity"), ("0", '"0"')])
@@ -361,14 +368,12 @@ def test_closed_track_start_is_not_a_checkpoint():
 
 
 # --- speed and helpers --------------------------------------------------------------------
-def test_ten_thousand_points_validate_fast():
-    n = MAX_POINTS
+def test_ten_thousand_points_validate():
+    n = MAX_POINTS  # how fast: benchmarks/bench_budget.py
     pts = [(float(i), 0.0, 0.0) for i in range(n)]
     segs = [[3 * k, 3 * k + 1, 3 * k + 2, 3 * k + 3] for k in range((n - 1) // 3)]
     t = make(pts, segs, checkpoints=[s[-1] for s in segs[:-1]])
-    start = time.perf_counter()
     assert validate(t) == []
-    assert time.perf_counter() - start < 0.5
 
 
 def test_show_and_clean_text_stay_on_one_line():

@@ -4,19 +4,25 @@
 (plus, where a joint is steeper than 45°, the neighbours whose carried frame runs through it),
 so an edit costs the edited segments, not the whole track. A full build and any sequence of
 incremental rebuilds give the same result: the frames are a function of the track alone.
+
+Both refuse a track they cannot build with a one-line `TrackError`: over the geometry budget
+(budget.py, checked before any heavy work), breaking a geometry rule (rules.py, checked on
+every segment that was rebuilt), a cusp, or a circuit that comes back upside down. A refused
+rebuild changes nothing: the work happens on copies of the segments it touches (copy on
+write), and only a rebuild that passed every check replaces them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import frames
+from . import budget, frames, rules
 from .chunks import Chunk, make_chunks
 from .model import Track, TrackError
-from .sampling import SegmentSamples, sample_segment
+from .sampling import SegmentPlan, SegmentSamples, evaluate_plan, plan_segment
 from .sweep import Mesh, sweep
 
 
@@ -34,6 +40,8 @@ class SegmentGeometry:
     s_start: float = 0.0
     key: bytes = b""  # the exact control values it was built from (reused after structure edits)
     caps: tuple[bool, bool] = (False, False)  # end caps in its mesh: (start, end)
+    chord: float = 0.0  # first to last control point: the budget's lower bound of its length
+    intervals: int = 0  # sample intervals, for the budget
 
 
 @dataclass
@@ -54,6 +62,7 @@ class TrackGeometry:
     def __init__(self, track: Track):
         self.track = track
         self.segments: list[SegmentGeometry] = []
+        self._originals: set[int] = set()  # ids of the segments a rebuild must not modify
         self.rebuild(None)
 
     # --- public -----------------------------------------------------------------------------
@@ -70,7 +79,33 @@ class TrackGeometry:
         return [c for g in self.segments for c in g.chunks]
 
     def rebuild(self, dirty: Iterable[int] | None) -> set[int]:
-        """Rebuild the given segments (None: everything); returns the segments re-meshed."""
+        """Rebuild the given segments (None: everything); returns the segments re-meshed.
+
+        All or nothing: on a TrackError (or any other exception) the geometry is exactly what
+        it was before the call, the same segment objects with the same arrays.
+        """
+        before = self.segments
+        self._originals = {id(g) for g in before}
+        self.segments = list(before)
+        try:
+            with np.errstate(all="ignore"):  # absurd values are refused, never warned about
+                changed = self._rebuild(dirty)
+        except MemoryError:
+            self.segments = before
+            raise TrackError("track: too big to build: out of memory") from None
+        except BaseException:
+            self.segments = before
+            raise
+        finally:
+            self._originals = set()
+        self._update_offsets()
+        if dirty is None or len(self.segments) != len(before):
+            for k, g in enumerate(self.segments):
+                for c in g.chunks:  # a kept segment may have moved in a structural edit
+                    c.segment = k
+        return changed
+
+    def _rebuild(self, dirty: Iterable[int] | None) -> set[int]:
         n = len(self.track.segments)
         if dirty is None or n != len(self.segments):
             return self._build_all()
@@ -78,9 +113,9 @@ class TrackGeometry:
         if not dirty:
             return set()
         old_steep = self._joint_steepness()
-        fresh = {k: self._sample(k) for k in sorted(dirty)}  # all or nothing if one is refused
-        for k, g in fresh.items():
-            self.segments[k] = g
+        plans = self._plan(sorted(dirty), {})
+        for k, plan in plans.items():  # every dirty segment was measured and fits the budget
+            self.segments[k] = self._evaluate(plan)
         frame_dirty = set(dirty)
         for k in dirty:
             for j in (k, k + 1):  # joint j sits between segment j-1 and segment j
@@ -98,7 +133,7 @@ class TrackGeometry:
             changed.update(window)
         for k in sorted(changed):
             self._sweep(k)
-        self._update_offsets()
+        self._check_rules(changed)
         return changed
 
     def centerline(self) -> Centerline:
@@ -125,11 +160,58 @@ class TrackGeometry:
         return Mesh.concatenate(meshes)
 
     # --- stages -----------------------------------------------------------------------------
-    def _sample(self, k: int, ctrl: np.ndarray | None = None) -> SegmentGeometry:
-        ctrl = self.track.segment_controls(k) if ctrl is None else ctrl
-        samples = sample_segment(ctrl, f"segments[{k}]")
+    def _plan(self, todo: list[int], ctrls: dict[int, np.ndarray]) -> dict[int, SegmentPlan]:
+        """Measure the segments in `todo` and check the whole track against the budget before
+        anything is evaluated: first from the control polygons, then from the measured
+        lengths and sample counts (the other segments' figures are those already built)."""
+        track = self.track
+        for k in todo:
+            ctrl = ctrls.get(k)
+            if ctrl is None:
+                ctrl = ctrls[k] = track.segment_controls(k)
+            budget.check_roll(track, k, ctrl)
+        chords = [g.chord for g in self.segments]
+        for k in todo:
+            chords[k] = budget.segment_chord(ctrls[k])
+        budget.check_controls(track, chords, todo)
+        lengths = [g.samples.length for g in self.segments]
+        counts = [g.intervals for g in self.segments]
+        tally = budget.Tally(lengths, counts)
+        plans = {}
+        for k in todo:
+            plan = plans[k] = plan_segment(ctrls[k], f"segments[{k}]")
+            tally.check_segment(k, plan.length)
+            lengths[k], counts[k] = plan.length, plan.intervals
+        tally.check_totals()
+        return plans
+
+    def _evaluate(self, plan: SegmentPlan) -> SegmentGeometry:
+        samples = evaluate_plan(plan)
         return SegmentGeometry(samples, samples.tangent[0].copy(), samples.tangent[-1].copy(),
-                               key=ctrl.tobytes())  # fmt: skip
+                               key=plan.ctrl.tobytes(), chord=budget.segment_chord(plan.ctrl),
+                               intervals=plan.intervals)  # fmt: skip
+
+    def _own(self, k: int) -> SegmentGeometry:
+        """Segment k, safe to modify: a segment the geometry had before this rebuild is
+        copied first (its tangents too, the one array modified in place), so a refused
+        rebuild can put the originals back untouched."""
+        g = self.segments[k]
+        if id(g) in self._originals:
+            g = replace(g, samples=replace(g.samples, tangent=g.samples.tangent.copy()))
+            self.segments[k] = g
+        return g
+
+    def _check_rules(self, swept: set[int]) -> None:
+        """The geometry rules on every segment swept in this rebuild (the others did not
+        change), with arc lengths measured from the start as the track now stands."""
+        lengths = np.array([g.samples.length for g in self.segments])
+        starts = np.concatenate(([0.0], np.cumsum(lengths)[:-1]))
+        for k in sorted(swept):
+            g = self.segments[k]
+            problem = rules.segment_problem(k, float(starts[k]), g.samples, g.up, g.right,
+                                            g.rings)  # fmt: skip
+            if problem:
+                raise TrackError(problem)
 
     def _joint_pair(self, j: int) -> tuple[int, int] | None:
         """(segment before, segment after) joint j, or None at an open end."""
@@ -149,18 +231,18 @@ class TrackGeometry:
             end, raw = (0, g.raw_start) if j <= 0 else (-1, g.raw_end)
             if np.array_equal(g.samples.tangent[end], raw):
                 return set()
-            g.samples.tangent[end] = raw
+            self._own(k).samples.tangent[end] = raw
             return {k}
-        a, b = self.segments[pair[0]], self.segments[pair[1]]
-        t = a.raw_end + b.raw_start
+        ka, kb = pair
+        t = self.segments[ka].raw_end + self.segments[kb].raw_start
         t /= np.linalg.norm(t)
         touched = set()
-        if not np.array_equal(a.samples.tangent[-1], t):
-            touched.add(pair[0])
-        if not np.array_equal(b.samples.tangent[0], t):
-            touched.add(pair[1])
-        a.samples.tangent[-1] = t
-        b.samples.tangent[0] = t
+        if not np.array_equal(self.segments[ka].samples.tangent[-1], t):
+            self._own(ka).samples.tangent[-1] = t
+            touched.add(ka)
+        if not np.array_equal(self.segments[kb].samples.tangent[0], t):
+            self._own(kb).samples.tangent[0] = t
+            touched.add(kb)
         return touched
 
     def _joint_steepness(self) -> np.ndarray:
@@ -209,10 +291,13 @@ class TrackGeometry:
         for k in window:
             g = self.segments[k]
             m = len(g.samples.t)
-            g.right = right[off : off + m].copy()
-            g.up = up[off : off + m].copy()
-            g.base_sign = signs[off : off + m].copy()
+            r, u, sign = right[off : off + m], up[off : off + m], signs[off : off + m]
             off += m - 1
+            if g.right is not None and (np.array_equal(g.right, r) and np.array_equal(g.up, u)
+                                        and np.array_equal(g.base_sign, sign)):  # fmt: skip
+                continue  # the same frames: keep the segment as it is
+            g = self._own(k)
+            g.right, g.up, g.base_sign = r.copy(), u.copy(), sign.copy()
 
     def _solve_window(self, window: list[int]) -> bool:
         """Frames for one window; False when the inversion state after it changed."""
@@ -261,7 +346,7 @@ class TrackGeometry:
                 changed.add(k)
         for k in sorted(changed):
             self._sweep(k)
-        self._update_offsets()
+        self._check_rules(changed)
         return changed
 
     def _build_all(self) -> set[int]:
@@ -274,31 +359,29 @@ class TrackGeometry:
         spare: dict[bytes, list[SegmentGeometry]] = {}
         for g in self.segments:
             spare.setdefault(g.key, []).append(g)
-        fresh: set[int] = set()
-        segments = []
+        ctrls = {k: self.track.segment_controls(k) for k in range(n)}
+        segments: list[SegmentGeometry | None] = []
         for k in range(n):
-            ctrl = self.track.segment_controls(k)
-            pool = spare.get(ctrl.tobytes())
-            if pool:
-                segments.append(pool.pop())
-            else:
-                segments.append(self._sample(k, ctrl))
-                fresh.add(k)
-        self.segments = segments
+            pool = spare.get(ctrls[k].tobytes())
+            segments.append(pool.pop() if pool else None)
+        fresh = {k for k, g in enumerate(segments) if g is None}
+        # Stand-ins with no length for the new segments while the budget is checked.
+        self.segments = [g or _EMPTY for g in segments]
+        plans = self._plan(sorted(fresh), ctrls)
+        for k, plan in plans.items():
+            self.segments[k] = self._evaluate(plan)
         for j in range(n + 1):
             fresh |= self._fix_joint(j)
         for k, g in enumerate(self.segments):
             if g.caps != self._caps(k):
                 fresh.add(k)
-            for c in g.chunks or ():
-                c.segment = k
         return self._solve_all(fresh)
 
     def _caps(self, k: int) -> tuple[bool, bool]:
         return (not self.closed and k == 0, not self.closed and k == len(self.segments) - 1)
 
     def _sweep(self, k: int) -> None:
-        g = self.segments[k]
+        g = self._own(k)
         sm = g.samples
         g.caps = self._caps(k)
         g.mesh, g.rings = sweep(sm.position, g.right, g.up, sm.width, sm.s, *g.caps)
@@ -309,6 +392,10 @@ class TrackGeometry:
         starts = np.concatenate(([0.0], np.cumsum(lengths)[:-1]))
         for g, s0 in zip(self.segments, starts.tolist(), strict=True):
             g.s_start = s0
+
+
+_NO_SAMPLES = SegmentSamples(*(np.zeros((0, 3)) for _ in range(6)), length=0.0)
+_EMPTY = SegmentGeometry(_NO_SAMPLES, np.zeros(3), np.zeros(3))
 
 
 def build_track(track: Track) -> TrackGeometry:

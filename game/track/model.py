@@ -1,4 +1,4 @@
-"""The track model: control points grouped into Bezier segments (SPEC §2).
+"""The track model: control points grouped into Bezier segments.
 
 Plain data, no geometry: the generator (bezier, frames, sweep) reads it, the editor's commands
 change it, the file format loads and saves it.
@@ -17,6 +17,8 @@ MIN_ORDER = 2
 MAX_ORDER = 16
 MAX_POINTS = 10_000
 MAX_COORD = 100_000.0
+# Degrees: 2,777 full turns. Beyond this the roll angle loses the precision a frame needs.
+MAX_ROLL = 1_000_000.0
 G1_TOLERANCE_DEG = 0.5
 
 
@@ -27,7 +29,7 @@ class TrackError(ValueError):
 @dataclass
 class TrackPoint:
     pos: tuple[float, float, float]
-    roll: float = 0.0  # degrees, any finite value (360 = a full corkscrew turn)
+    roll: float = 0.0  # degrees, within ±MAX_ROLL (360 = a full corkscrew turn)
     width: float = 12.0  # metres between the walls
     extra: dict = field(default_factory=dict)  # unknown keys from the file, kept on save
 

@@ -1,8 +1,10 @@
-"""Adaptive sampling of one segment by length and curvature (SPEC §3.7).
+"""Adaptive sampling of one segment by length and curvature.
 
-The curve is first measured on a cached fine grid (length, curvature, roll rate); samples are
-then placed so that each interval covers at most 2 m and at most a few degrees of turning of
-the frame, and the curve is evaluated exactly at those parameters.
+Two passes. `plan_segment` measures the curve on a cached fine grid (length, curvature, roll
+rate) and places the sample parameters so that each interval covers at most 2 m and at most a
+few degrees of turning of the frame: cheap, and it gives the exact length and sample count,
+which the geometry budget checks before anything else is done. `evaluate_plan` then evaluates
+the curve exactly at those parameters.
 """
 
 from __future__ import annotations
@@ -15,9 +17,9 @@ from .bezier import LATTICE, end_directions, evaluate_lattice, fine_basis
 from .model import TrackError
 from .vec import cross, norm
 
-MAX_SPACING = 1.8  # metres; SPEC allows 2, the margin absorbs the fine grid's error
+MAX_SPACING = 1.8  # metres; samples may be 2 m apart, the margin absorbs the fine grid's error
 TURN_STEP = np.radians(4.0)  # frame turning per interval
-MIN_SPACING = 0.05  # metres: bounds the sample count near very tight spots
+MIN_SPACING = 0.05  # metres: at most 20 samples a metre, even at very tight spots
 CUSP_SPEED = 1e-7  # |dP/dt| relative to the control polygon length
 
 
@@ -32,6 +34,23 @@ class SegmentSamples:
     length: float
 
 
+@dataclass
+class SegmentPlan:
+    """A measured segment, not evaluated yet: where its samples go and how long it is."""
+
+    ctrl: np.ndarray  # (order, 5)
+    where: str
+    polygon: float  # control polygon length (an upper bound of the arc length)
+    index: np.ndarray  # sample parameters on the lattice, t = index / LATTICE
+    t_fine: np.ndarray
+    s_fine: np.ndarray
+    length: float
+
+    @property
+    def intervals(self) -> int:
+        return len(self.index) - 1
+
+
 def _fine_count(polygon_length: float) -> int:
     # Enough fine points that a fine interval spans a few metres at most.
     need = polygon_length / 3.0
@@ -43,6 +62,11 @@ def _fine_count(polygon_length: float) -> int:
 
 def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
     """Samples of one segment; ctrl is (order, 5): x, y, z, roll (degrees), width."""
+    return evaluate_plan(plan_segment(ctrl, where))
+
+
+def plan_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentPlan:
+    """The measuring pass: length and sample parameters from the fine grid only."""
     pos = ctrl[:, :3]
     polygon = float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum())
     if polygon <= 1e-9:
@@ -70,12 +94,20 @@ def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
     density = np.minimum(density, 1.0 / MIN_SPACING)
     phi = np.concatenate(([0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(s_f))))
     n_int = max(1, int(np.ceil(phi[-1])))
+    n_int = min(n_int, LATTICE)  # more would only snap onto the same lattice points
     t = np.interp(np.linspace(0.0, phi[-1], n_int + 1), phi, t_f)
     t[0], t[-1] = 0.0, 1.0
 
     # Snap to the parameter lattice (1/8192 of the segment): exact curve points from a cached
     # basis. A very long segment with a tight spot could snap two samples together: drop those.
     index = np.unique(np.rint(t * LATTICE).astype(np.intp))
+    return SegmentPlan(ctrl, where, polygon, index, t_f, s_f, length)
+
+
+def evaluate_plan(plan: SegmentPlan) -> SegmentSamples:
+    """The evaluating pass: the curve's values and tangents at the planned samples."""
+    ctrl, where, polygon, index = plan.ctrl, plan.where, plan.polygon, plan.index
+    pos = ctrl[:, :3]
     t = index / LATTICE
     values, deriv_all = evaluate_lattice(ctrl, index)
     deriv = deriv_all[:, :3]
@@ -91,7 +123,7 @@ def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
             tangent[0] = first
         if not ok[-1]:
             tangent[-1] = last
-    s = np.interp(t, t_f, s_f)
+    s = np.interp(t, plan.t_fine, plan.s_fine)
     return SegmentSamples(
         t=t,
         position=values[:, :3],
@@ -99,5 +131,5 @@ def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
         roll=np.radians(values[:, 3]),
         width=values[:, 4],
         s=s,
-        length=length,
+        length=plan.length,
     )

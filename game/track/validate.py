@@ -1,4 +1,4 @@
-"""The rules of SPEC §2 for a track in memory: limits, topology, G1 joints, checkpoints.
+"""The rules of the file format for a track in memory: limits, topology, G1 joints, checkpoints.
 
 The editor calls `validate` after every edit and the file loader calls it last, so every check
 is a single pass over the points and segments (linear time, plain Python over the lists).
@@ -18,6 +18,7 @@ from gforce.track.model import (
     MAX_COORD,
     MAX_ORDER,
     MAX_POINTS,
+    MAX_ROLL,
     MAX_WIDTH,
     MIN_ORDER,
     MIN_WIDTH,
@@ -156,6 +157,11 @@ def _check_point(i: int, p: object) -> tuple[float, float, float]:
     roll = p.roll
     if not (_is_number(roll) and _is_finite(roll)):
         _fail(f"points[{i}].roll", f"must be a finite number (degrees), got {show(roll)}")
+    if not -MAX_ROLL <= roll <= MAX_ROLL:
+        _fail(
+            f"points[{i}].roll",
+            f"must be between {show(-MAX_ROLL)} and {show(MAX_ROLL)}, got {show(roll)}",
+        )
     width = p.width
     if not (_is_number(width) and MIN_WIDTH <= width <= MAX_WIDTH):
         _fail(

@@ -1,19 +1,25 @@
-"""Checks of the geometry promises (SPEC §3) on a built track: used by `gforce check` and tests.
+"""Checks of the geometry promises on a built track: used by `gforce check` and the tests.
 
-Each check returns problems as one-line strings naming where on the track they are.
+The rules a user can break (turning, folds, spacing) are decided in rules.py, which the build
+applies to every segment it makes; the functions here report them over a whole track through
+the same code. The other checks (bank equals roll where the track is level, a watertight and
+outward mesh) verify promises the generator keeps by construction: a failure there is a bug in
+the generator, never in the track. Each check returns problems as one-line strings naming
+where on the track they are.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from . import rules
 from .build import Centerline, TrackGeometry
 from .frames import SIN45
 from .sweep import Mesh
 
-MAX_TURN_DEG_PER_M = 30.0
+MAX_TURN_DEG_PER_M = rules.MAX_TURN_DEG_PER_M
 BANK_TOLERANCE = 0.01
-MAX_SPACING = 2.0
+MAX_SPACING = rules.MAX_SPACING
 
 
 def _where(cl: Centerline, i: int) -> str:
@@ -40,89 +46,82 @@ def check_level(cl: Centerline) -> list[str]:
 
 def turn_rates(cl: Centerline) -> tuple[np.ndarray, np.ndarray]:
     """Degrees per metre that U and R turn between consecutive samples (seam included)."""
-    idx = np.arange(len(cl.s))
-    nxt = (idx + 1) % len(idx) if cl.closed else idx[1:]
-    idx = idx[: len(nxt)]
-    dist = np.linalg.norm(cl.position[nxt] - cl.position[idx], axis=1)
-    rates = []
-    for v in (cl.up, cl.right):
-        dots = np.clip(np.einsum("ij,ij->i", v[idx], v[nxt]), -1.0, 1.0)
-        rates.append(np.degrees(np.arccos(dots)) / np.maximum(dist, 1e-9))
-    return rates[0], rates[1]
+    return rules.turn_rates(cl.position, cl.up, cl.right, cl.closed)
 
 
 def check_smooth(cl: Centerline) -> list[str]:
-    """Promise 3: U and R turn by at most 30° per metre, joints and seam included."""
-    ru, rr = turn_rates(cl)
-    worst = np.maximum(ru, rr)
-    i = int(np.argmax(worst))
-    if worst[i] > MAX_TURN_DEG_PER_M:
-        return [f"{_where(cl, i)}: the track turns {worst[i]:.0f}°/m there (at most 30°/m): "
-                "make the turn wider or the roll change longer"]  # fmt: skip
-    return []
+    """U and R turn by at most 30° per metre, joints and seam included."""
+    problem = rules.turn_problem(lambda i: f"segments[{int(cl.segment[i])}]", cl.s,
+                                 cl.position, cl.up, cl.right, cl.closed)  # fmt: skip
+    return [problem] if problem else []
 
 
 def check_spacing(cl: Centerline) -> list[str]:
-    """Promise 7: samples at most 2 m apart."""
-    pos = np.concatenate((cl.position, cl.position[:1])) if cl.closed else cl.position
-    gaps = np.linalg.norm(np.diff(pos, axis=0), axis=1)
-    i = int(np.argmax(gaps))
-    if gaps[i] > MAX_SPACING:
-        return [f"{_where(cl, min(i, len(cl.s) - 1))}: samples {gaps[i]:.2f} m apart (at most 2)"]
-    return []
+    """Samples at most 2 m apart."""
+    problem = rules.spacing_problem(lambda i: f"segments[{int(cl.segment[i])}]", cl.s,
+                                    cl.position, cl.closed)  # fmt: skip
+    return [problem] if problem else []
 
 
 def check_folds(geom: TrackGeometry) -> list[str]:
     """No folds: every corner of the cross-section moves forward from one sample to the next."""
     for k, g in enumerate(geom.segments):
-        rings = g.rings
-        step = rings[1:] - rings[:-1]  # (n-1, RING, 3)
-        t = g.samples.tangent
-        t_mid = t[1:] + t[:-1]
-        ahead = np.einsum("ijk,ik->ij", step, t_mid)
-        bad = np.argwhere(ahead <= 0.0)
-        if len(bad):
-            i = int(bad[0, 0])
-            return [f"segments[{k}] at {g.s_start + g.samples.s[i]:.1f} m: the track folds over "
-                    "itself (a turn tighter than half its width)"]  # fmt: skip
+        problem = rules.fold_problem(k, g.s_start, g.rings, g.samples.tangent, g.samples.s)
+        if problem:
+            return [problem]
     return []
 
 
 def weld(positions: np.ndarray, tolerance: float = 1e-4) -> np.ndarray:
-    """Index of the welded vertex for every vertex (coincident within tolerance)."""
+    """Index of the welded vertex for every vertex (coincident within tolerance).
+
+    One lexicographic sort of the rounded coordinates; ids follow the sorted order.
+    """
     keys = np.round(positions.astype(np.float64) / tolerance).astype(np.int64)
-    _, inverse = np.unique(keys, axis=0, return_inverse=True)
-    return inverse.reshape(-1)
+    order = np.lexsort((keys[:, 2], keys[:, 1], keys[:, 0]))
+    ordered = keys[order]
+    first = np.empty(len(keys), dtype=bool)
+    first[:1] = True
+    np.any(ordered[1:] != ordered[:-1], axis=1, out=first[1:])
+    ids = np.empty(len(keys), dtype=np.int64)
+    ids[order] = np.cumsum(first) - 1
+    return ids
 
 
 def check_solid(mesh: Mesh, closed: bool) -> list[str]:
-    """Promise 6: watertight after welding, consistently wound, outward, torus or sphere."""
+    """Watertight after welding, consistently wound, outward, a torus or a sphere."""
     ids = weld(mesh.positions)
     tris = ids[mesh.indices.astype(np.int64)]
     if np.any((tris[:, 0] == tris[:, 1]) | (tris[:, 1] == tris[:, 2]) | (tris[:, 0] == tris[:, 2])):
         return ["mesh: degenerate triangles after welding"]
-    directed = np.concatenate((tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]))
     n = int(ids.max()) + 1
-    code = directed[:, 0] * n + directed[:, 1]
-    rev = directed[:, 1] * n + directed[:, 0]
-    if len(np.unique(code)) != len(code):
+    nxt = np.roll(tris, -1, axis=1)
+    code = (tris * n + nxt).reshape(-1)  # every directed edge a -> b as one integer
+    rev = (nxt * n + tris).reshape(-1)
+    del nxt, tris
+    code.sort()
+    if np.any(code[1:] == code[:-1]):
         return ["mesh: an edge is used twice in the same direction (inconsistent winding)"]
-    if not np.isin(rev, code).all():
+    at = np.minimum(np.searchsorted(code, rev), len(code) - 1)
+    if not np.array_equal(code[at], rev):
         return ["mesh: not watertight (an edge has only one triangle)"]
+    del at, rev
     edges = len(code) // 2
-    euler = (len(np.unique(ids))) - edges + len(tris)
+    euler = n - edges + len(mesh.indices)
     if euler != (0 if closed else 2):
         return [f"mesh: wrong topology (Euler characteristic {euler})"]
     p = mesh.positions.astype(np.float64)
-    a, b, c = p[mesh.indices[:, 0]], p[mesh.indices[:, 1]], p[mesh.indices[:, 2]]
-    volume = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0
+    idx = mesh.indices
+    volume = np.einsum("ij,ij->i", p[idx[:, 0]], np.cross(p[idx[:, 1]], p[idx[:, 2]])).sum() / 6
     if volume <= 0:
         return ["mesh: faces point inwards"]
     return []
 
 
 def check_track(geom: TrackGeometry) -> list[str]:
-    """Every promise that can be checked on any track."""
+    """Every promise that can be checked on any track. A geometry that was built already
+    keeps the rules (the build refuses what breaks them); they are reported here again so a
+    track made by other means is judged by the same code."""
     cl = geom.centerline()
     problems = check_level(cl) + check_smooth(cl) + check_spacing(cl) + check_folds(geom)
     if not problems:
