@@ -12,6 +12,7 @@ import sys
 import time
 from typing import TextIO
 
+from gforce.files import display_name, os_reason
 from gforce.race import (
     CarReset,
     CheckpointPassed,
@@ -49,17 +50,17 @@ def run_drive(track_path: str | os.PathLike, laps: int = 1, boost: bool = False,
     err = err or sys.stderr
     try:
         track = load_track(track_path)
-        geom = TrackGeometry(track)
-    except TrackError as e:
+    except TrackError as e:  # names the file already
         print(e, file=err)
         return 1
     if laps < 1:
         print(f"drive: --laps must be at least 1, got {laps}", file=err)
         return 1
     try:
+        geom = TrackGeometry(track)
         sim = RaceSim(geom, laps=laps, countdown=0.0, autopilot=True, boost=boost)
-    except TrackError as e:  # a road too short to race on
-        print(f"{_shown(track_path)}: {e}", file=err)
+    except TrackError as e:  # a shape the generator refuses, or a road too short to race on
+        print(f"{display_name(track_path)}: {e}", file=err)
         return 1
     laps_wanted = laps if geom.closed else 1
     limit = (
@@ -108,7 +109,7 @@ def run_drive(track_path: str | os.PathLike, laps: int = 1, boost: bool = False,
               f"{simulated:.2f} s simulated in {wall:.2f} s{ratio}; falls {sim.falls}, "
               f"resets {sim.resets}", file=out)  # fmt: skip
     if not completed:
-        print(f"{_shown(track_path)}: the autopilot did not finish within {limit:.0f} s "
+        print(f"{display_name(track_path)}: the autopilot did not finish within {limit:.0f} s "
               "of simulated time", file=err)  # fmt: skip
         return 1
     return 0
@@ -119,7 +120,7 @@ class _Trace:
     the file."""
 
     def __init__(self, path: str | os.PathLike):
-        self.name = _shown(path)
+        self.name = display_name(path)
         try:
             self.file = open(path, "w", encoding="utf-8", newline="")  # noqa: SIM115
         except OSError as e:
@@ -157,7 +158,7 @@ class _Trace:
         self.rows.clear()
 
     def _failed(self, what: str, e: OSError) -> _TraceFailed:
-        return _TraceFailed(f"{self.name}: {what}: {e.strerror or e}")
+        return _TraceFailed(f"{self.name}: {what}: {os_reason(e)}")
 
 
 def _report(ev: RaceEvent, out: TextIO) -> None:
@@ -189,10 +190,3 @@ def clock(t: float) -> str:
     minutes, seconds = divmod(t, 60.0)
     return f"{int(minutes)}:{seconds:06.3f}" if minutes else f"{seconds:.3f}"
 
-
-def _shown(path: str | os.PathLike) -> str:
-    """A file name safe to print on a terminal: control characters and bytes that are not
-    UTF-8 are shown as escapes. (Private until a shared helper exists.)"""
-    text = os.fsencode(path).decode("utf-8", errors="backslashreplace")
-    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii")
-                   for c in text)  # fmt: skip

@@ -27,6 +27,38 @@ from gforce.track.model import TrackError
 DT = 1.0 / 120.0  # the fixed physics step, in seconds
 CAR_LENGTH = 4.3  # m, bumper to bumper: a shorter road has nothing to race on
 FINISH_STAND = 0.5  # m before its finish line where a finished sprint's car stands
+MAX_STEPS_PER_FRAME = 24  # after a stall, drop time rather than spiral
+
+
+class FixedSteps:
+    """The accumulator of "Fix Your Timestep!": real frame time in, whole fixed steps out.
+
+    `take(frame_dt)` says how many steps of DT this frame runs; after a stall longer than
+    MAX_STEPS_PER_FRAME steps the rest of the time is dropped (the game slows down instead of
+    spiralling). `alpha` is how far the frame is between the last two steps, for rendering.
+    Dropping or spreading time changes when steps run, never what a step does.
+    """
+
+    def __init__(self, max_steps: int = MAX_STEPS_PER_FRAME):
+        self.max_steps = max_steps
+        self.accumulator = 0.0
+
+    def take(self, frame_dt: float) -> int:
+        self.accumulator += frame_dt
+        n = 0
+        while self.accumulator >= DT and n < self.max_steps:
+            self.accumulator -= DT
+            n += 1
+        if n == self.max_steps:
+            self.accumulator = 0.0
+        return n
+
+    @property
+    def alpha(self) -> float:
+        return min(1.0, self.accumulator / DT)
+
+    def reset(self) -> None:
+        self.accumulator = 0.0
 
 
 class RaceSim:
