@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
+
 from gforce.files import WriteError, display_name, user_records_dir, write_atomic
 from gforce.physics.car import CarState, Event
 from gforce.physics.trackline import TrackLine, joint_s

@@ -7,9 +7,21 @@ import json
 import numpy as np
 import pytest
 
-from gforce.physics.car import Event, new_car
+from gforce.physics.car import Event, new_car, place
 from gforce.physics.world import World
-from gforce.race import MAX_STEP, Race, RecordStore, track_key
+from gforce.race import (
+    MAX_STEP,
+    CarReset,
+    CheckpointPassed,
+    CountdownTick,
+    Go,
+    LapCompleted,
+    Race,
+    RacePhase,
+    RecordStore,
+    SprintFinished,
+    track_key,
+)
 from tests import physics_tracks as pt
 
 DT = 1.0 / 120.0
@@ -58,8 +70,8 @@ class Driver:
         self.car.s = line.wrap(u)
 
 
-def of(events, kind):
-    return [e for e in events if e.kind == kind]
+def kinds(events) -> list[type]:
+    return [type(e) for e in events]
 
 
 def test_countdown_then_go(oval):
@@ -67,15 +79,14 @@ def test_countdown_then_go(oval):
     race = Race(geom, countdown=3.0)
     car = new_car(world)
     shown, t, events = [], 0.0, []
-    while race.phase == "countdown":
+    while race.phase is RacePhase.COUNTDOWN:
         shown.append(race.countdown_number)
         assert not race.running
         events += race.update(car, [], DT)
         t += DT
     assert shown[0] == 3 and sorted(set(shown), reverse=True) == [3, 2, 1]
-    assert [e.kind for e in events] == ["countdown", "countdown", "go"]
-    assert [e.time for e in events[:2]] == [2.0, 1.0]
-    assert race.running and abs(t - 3.0) < 1.5 * DT and race.lap_time < DT
+    assert events == [CountdownTick(2), CountdownTick(1), Go()]
+    assert race.running and abs(t - 3.0) < 1.5 * DT and race.lap_time == 0.0
 
 
 def test_gates_stand_at_the_checkpoint_joints(oval):
@@ -93,26 +104,27 @@ def test_laps_splits_and_differences(oval):
     d = Driver(race, world)
     length = geom.length
     gates = [g.s for g in race.gates[:-1]]
-    lap1 = d.to(length, 40.0)
-    assert [e.kind for e in lap1] == ["checkpoint"] * 3 + ["lap"]
+    lap1 = d.to(length, 120.0)
+    assert kinds(lap1) == [CheckpointPassed] * 3 + [LapCompleted]
     for e, s in zip(lap1, gates, strict=False):
-        assert abs(e.time - s / 40.0) < 1e-6 and e.diff_previous is None and e.diff_best is None
-    assert abs(lap1[-1].time - length / 40.0) < 1e-6
+        assert abs(e.time - s / 120.0) < 1e-6 and e.diff_previous is None and e.diff_best is None
+    assert abs(lap1[-1].time - length / 120.0) < 1e-6
     # Later laps change speed inside the step that crosses the line: exact within a step.
-    lap2 = d.to(2 * length, 50.0)
+    lap2 = d.to(2 * length, 150.0)
     for e, s in zip(lap2, gates, strict=False):
-        assert abs(e.time - s / 50.0) < DT
+        assert abs(e.time - s / 150.0) < DT
         assert abs(e.diff_previous - (e.time - lap1[e.gate].time)) < 1e-12
         assert e.diff_best == e.diff_previous  # lap 1 was the best so far
-    lap3 = d.to(3 * length, 45.0)
+    lap3 = d.to(3 * length, 135.0)
     for e in lap3:
         assert abs(e.diff_previous - e.diff_best) < 1e-12  # lap 2 is the best now
         assert e.diff_previous > 0.0
     assert race.finished and [lap.time for lap in race.laps] == pytest.approx(
-        [length / 40.0, length / 50.0, length / 45.0], abs=DT
+        [length / 120.0, length / 150.0, length / 135.0], abs=DT
     )
-    assert race.laps[1].splits == pytest.approx([s / 50.0 for s in gates], abs=DT)
+    assert race.laps[1].splits == pytest.approx([s / 150.0 for s in gates], abs=DT)
     assert race.best is not None and race.best.time == race.laps[1].time
+    assert race.lap_time == race.laps[-1].time  # the main timer keeps the final lap's time
 
 
 def test_checkpoints_count_only_in_order(oval):
@@ -120,20 +132,20 @@ def test_checkpoints_count_only_in_order(oval):
     race = Race(geom, countdown=0)
     d = Driver(race, world)
     g = [gate.s for gate in race.gates[:-1]]
-    d.to(g[0] - 5.0, 30.0)
+    d.to(g[0] - 5.0, 90.0)
     # Jump past the first two gates (as if teleported): nothing is credited.
     d.u = g[1] + 5.0
     d.put(d.u)
     assert race.update(d.car, [], DT) == []
     assert race.next_gate == 0
-    assert d.to(geom.length + 1.0, 30.0) == []  # the finish does not count a lap
-    got = d.to(geom.length + g[0] + 1.0, 30.0)  # the missed checkpoint, a lap later
-    assert [e.kind for e in got] == ["checkpoint"] and got[0].gate == 0
+    assert d.to(geom.length + 1.0, 90.0) == []  # the finish does not count a lap
+    got = d.to(geom.length + g[0] + 1.0, 90.0)  # the missed checkpoint, a lap later
+    assert kinds(got) == [CheckpointPassed] and got[0].gate == 0
     # Backwards over it and forwards again: it counted once.
-    assert d.to(geom.length + g[0] - 10.0, 20.0) == []
-    got = d.to(2 * geom.length + 1.0, 30.0)
-    assert [e.kind for e in got] == ["checkpoint", "checkpoint", "lap"]
-    assert race.laps[0].time > geom.length / 30.0  # the lap took the long way round
+    assert d.to(geom.length + g[0] - 10.0, 60.0) == []
+    got = d.to(2 * geom.length + 1.0, 90.0)
+    assert kinds(got) == [CheckpointPassed, CheckpointPassed, LapCompleted]
+    assert race.laps[0].time > geom.length / 90.0  # the lap took the long way round
 
 
 def test_sprint_is_timed_start_to_finish():
@@ -141,19 +153,20 @@ def test_sprint_is_timed_start_to_finish():
     world = World(geom)
     race = Race(geom, laps=5, countdown=0)  # laps mean nothing on a sprint
     d = Driver(race, world)
-    got = d.to(geom.length + 20.0, 25.0)  # past the end: the projection stays at the end
-    assert [e.kind for e in got] == ["checkpoint", "checkpoint", "finish"]
-    assert got[-1].time == pytest.approx(geom.length / 25.0, abs=1e-6)  # between steps
+    got = d.to(geom.length + 20.0, 75.0)  # past the end: the projection stays at the end
+    assert kinds(got) == [CheckpointPassed, CheckpointPassed, SprintFinished]
+    assert got[-1].time == pytest.approx(geom.length / 75.0, abs=1e-6)  # between steps
     assert race.finished and len(race.laps) == 1 and len(race.laps[0].splits) == 2
-    assert d.to(geom.length + 40.0, 25.0) == []
+    assert d.to(geom.length + 40.0, 75.0) == []
+    assert race.lap_time == got[-1].time  # the main timer shows the sprint's time, not 0
 
 
 def test_best_lap_saved_and_reloaded(oval, data_dir):
     track, geom, world = oval
     race = Race(geom, laps=2, countdown=0, store=RecordStore(track))
     d = Driver(race, world)
-    d.to(geom.length, 40.0)
-    d.to(2 * geom.length, 44.0)
+    d.to(geom.length, 120.0)
+    d.to(2 * geom.length, 132.0)
     path = data_dir / "records" / f"{track_key(track)}.json"
     doc = json.loads(path.read_text())
     assert doc["format"] == "gforce-records" and doc["track"] == track.name
@@ -162,10 +175,10 @@ def test_best_lap_saved_and_reloaded(oval, data_dir):
     again = Race(geom, countdown=0, store=RecordStore(track))
     assert again.best.time == race.best.time and again.best.splits == race.best.splits
     d2 = Driver(again, world)
-    first = d2.to(geom.length, 50.0)
-    assert first[-1].diff_best == pytest.approx(geom.length / 50.0 - race.laps[1].time)
+    first = d2.to(geom.length, 150.0)
+    assert first[-1].diff_best == pytest.approx(geom.length / 150.0 - race.laps[1].time)
     assert first[-1].diff_previous is None  # no previous lap in this session
-    assert json.loads(path.read_text())["best_lap"]["time"] == pytest.approx(geom.length / 50.0)
+    assert json.loads(path.read_text())["best_lap"]["time"] == pytest.approx(geom.length / 150.0)
 
 
 def test_records_are_per_track_and_survive_bad_files(oval, data_dir):
@@ -190,26 +203,27 @@ def test_reset_to_last_checkpoint(oval):
     race = Race(geom, countdown=0)
     d = Driver(race, world)
     g = race.gates
-    d.to(g[1].s + 30.0, 30.0)
+    d.to(g[1].s + 30.0, 90.0)
     assert d.car.last_checkpoint == 1 and d.car.checkpoint_s == g[1].s
-    event = race.reset_to_last_checkpoint(d.car, world)
-    assert event.kind == "reset" and np.allclose(d.car.position, g[1].position)
+    place(d.car, world, d.car.checkpoint_s)  # what the physics does on R
+    event = race.update(d.car, [Event("reset")], DT)
+    assert event == [CarReset(race.lap_time, 1)] and np.allclose(d.car.position, g[1].position)
     assert d.car.speed == 0.0 and np.allclose(d.car.forward, g[1].tangent)
     d.u = g[1].s
-    got = d.to(g[2].s + 1.0, 30.0)
-    assert [e.kind for e in got] == ["checkpoint"] and got[0].gate == 2
+    got = d.to(g[2].s + 1.0, 90.0)
+    assert kinds(got) == [CheckpointPassed] and got[0].gate == 2
 
 
 def test_physics_reset_event_resyncs_progress(oval):
     _, geom, world = oval
     race = Race(geom, countdown=0)
     d = Driver(race, world)
-    d.to(race.gates[0].s + 40.0, 30.0)
+    d.to(race.gates[0].s + 40.0, 90.0)
     d.put(race.gates[0].s)  # the physics put the car back at its checkpoint
     got = race.update(d.car, [Event("fall"), Event("reset")], DT)
-    assert [e.kind for e in got] == ["reset"] and race.s == race.gates[0].s
+    assert kinds(got) == [CarReset] and race.s == race.gates[0].s
     d.u = race.gates[0].s
-    assert [e.kind for e in d.to(race.gates[1].s + 1, 30.0)] == ["checkpoint"]
+    assert kinds(d.to(race.gates[1].s + 1, 90.0)) == [CheckpointPassed]
 
 
 def test_progress_follows_the_road_over_a_bridge_and_a_loop():

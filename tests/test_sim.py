@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from gforce.drive import run_drive
 from gforce.physics.car import Controls, place
 from gforce.race import (
