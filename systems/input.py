@@ -7,6 +7,7 @@ poll, which also keeps the InputState (held keys, modifiers, pointer, gamepads) 
 from __future__ import annotations
 
 import esper
+
 from gforce.intents import InputState, Intent
 
 

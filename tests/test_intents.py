@@ -10,11 +10,14 @@ from pathlib import Path
 
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
+import pygame  # noqa: E402
+import pytest  # noqa: E402
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
 import gforce.components  # noqa: E402
 import gforce.editor  # noqa: E402
 import gforce.systems  # noqa: E402
-import pygame  # noqa: E402
-import pytest  # noqa: E402
 from gforce.intents import (  # noqa: E402
     FocusLost,
     InputState,
@@ -30,8 +33,6 @@ from gforce.intents import (  # noqa: E402
 from gforce.systems.input import InputSystem  # noqa: E402
 from gforce.window.events import EventTranslator  # noqa: E402
 from gforce.window.gamepad import AXES, BUTTONS, STEER_DEAD_ZONE, Pads, dead_zone  # noqa: E402
-from hypothesis import given  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 SIZE = (800, 600)
 

@@ -20,6 +20,7 @@ os.environ["SDL_JOYSTICK_ALLOW_BACKGROUND_EVENTS"] = "1"
 import numpy as np  # noqa: E402
 import pygame  # noqa: E402
 import pytest  # noqa: E402
+
 from gforce.intents import InputState, Key, PadConnected, PadDisconnected, PadState  # noqa: E402
 from gforce.window import WindowBackend, open_window  # noqa: E402
 from gforce.window.offscreen import OffscreenBackend  # noqa: E402
@@ -95,6 +96,20 @@ def test_msaa_falls_back_to_fewer_samples_then_none(monkeypatch):
 
     with pytest.raises(pygame.error, match="no GL"):  # the driver's own words are reported
         context._open_with_samples(no_gl, 4)
+
+
+def test_a_gpu_gets_msaa_by_reopening_and_software_keeps_its_first_context(monkeypatch):
+    from gforce.window import context
+
+    opened = []
+    monkeypatch.setattr(context, "_open_with_samples", lambda open_mode, n: opened.append(n) or n)
+    for software, samples, expected in ((True, None, [0]), (False, None, [0, 4]),
+                                        (False, 2, [2]), (True, 2, [2])):  # fmt: skip
+        opened.clear()
+        monkeypatch.setattr(context, "_describe", lambda n, sw=software: context.ContextInfo(
+            "renderer", "4.5", sw, n))  # fmt: skip
+        info = context.open_context(lambda: None, samples)
+        assert opened == expected and info.samples == expected[-1]
 
 
 def test_windowed_backend_asks_for_vsync_quietly_and_toggles_full_screen():

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     import numpy as np
+
     from gforce.intents import InputState, Intent
 
     from .context import ContextInfo

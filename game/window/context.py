@@ -56,13 +56,14 @@ def open_context(open_mode: Callable[[], None], samples: int | None) -> ContextI
     """
     import pygame
 
-    got = _open_with_samples(open_mode, GPU_SAMPLES if samples is None else samples)
-    info = _describe(got)
-    if samples is None and info.software and got:
-        # The context is new and holds nothing yet: reopen it without multisampling.
+    info = _describe(_open_with_samples(open_mode, 0 if samples is None else samples))
+    if samples is None and not info.software:
+        # Which renderer it is shows only once a context exists. Software renderers (the
+        # slow case: every CI machine) keep this first one; a GPU gets MSAA by reopening
+        # while the context is new and holds nothing.
         pygame.display.quit()
         pygame.display.init()
-        info = _describe(_open_with_samples(open_mode, 0))
+        info = _describe(_open_with_samples(open_mode, GPU_SAMPLES))
     return info
 
 
@@ -114,6 +115,7 @@ def _describe(samples: int) -> ContextInfo:
 def read_pixels(size: tuple[int, int]):
     """The frame drawn so far as (H, W, 3) uint8, top row first."""
     import numpy as np
+
     from gforce.gfx.gl import load_gl
 
     GL = load_gl()

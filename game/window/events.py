@@ -14,6 +14,7 @@ joystick API with the usual Xbox-style numbering.
 from __future__ import annotations
 
 import pygame
+
 from gforce.intents import (
     FocusLost,
     InputState,
