@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
 from gforce.events import ApplyCommand, BeginMacro, EndGesture, EndMacro, Redo, Undo
+from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
 from gforce.track.model import MAX_WIDTH, MIN_WIDTH
 
 from .commands import (

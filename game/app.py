@@ -52,8 +52,8 @@ class Resources:
 
 def make_resources(document: TrackDocument, mode: Mode, size=(1280, 720),
                    autopilot: bool = False) -> Resources:  # fmt: skip
-    from .gfx.camera import ChaseCamera, OrbitCamera
     from .editor.tool import EditorTool
+    from .gfx.camera import ChaseCamera, OrbitCamera
     from .systems.race import RaceState
 
     res = Resources(document.bus, document, Ui(mode, document.bus), status=document.status)

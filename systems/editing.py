@@ -8,7 +8,6 @@ import time
 import esper
 import numpy as np
 
-from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
 from gforce.components.track import ControlPoint, Selected
 from gforce.events import (
     ApplyCommand,
@@ -19,6 +18,7 @@ from gforce.events import (
     Redo,
     Undo,
 )
+from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
 from gforce.state import Mode
 
 

@@ -12,9 +12,9 @@ import numpy as np
 
 from gforce import files, resources
 from gforce.components.car import Car
-from gforce.intents import Key, Quit, Resize
 from gforce.document import OpenResult, SaveResult, new_track
 from gforce.events import Request, Requested
+from gforce.intents import Key, Quit, Resize
 from gforce.state import Mode
 
 from .ui import Dialog
@@ -61,7 +61,7 @@ class ModeSystem(esper.Processor):
         if ev.key == "s" and ev.ctrl and ev.shift:
             request = Request.SAVE_AS
         if request is not None:
-            self.handle(request)
+            self.bus.send(Requested(request))
         elif ev.key == "f11" and self.window is not None:
             self.window.toggle_fullscreen()
             self.view.size = self.window.size
@@ -73,7 +73,7 @@ class ModeSystem(esper.Processor):
             else:
                 self.pause_menu()
         elif ev.key in ("tab", "f2"):
-            self.handle(Request.EDITOR if ui.mode is Mode.RACE else Request.RACE)
+            self.bus.send(Requested(Request.EDITOR if ui.mode is Mode.RACE else Request.RACE))
 
     # --- requests -----------------------------------------------------------------------------
     def handle(self, request: Request) -> None:
@@ -122,22 +122,19 @@ class ModeSystem(esper.Processor):
             ui.paused = False
 
         def then(request: Request):
-            return lambda: (resume(), self.handle(request))
+            return lambda: (resume(), self.bus.send(Requested(request)))
 
         if ui.mode is Mode.RACE:
             items = [("Resume", resume), ("Restart race", then(Request.RESTART)),
                      ("Edit this track", then(Request.EDITOR))]  # fmt: skip
         else:
             items = [("Resume", resume), ("Race this track", then(Request.RACE)),
-                     ("Re-place ground and scenery", lambda: (resume(), self.place_world()))]  # fmt: skip
+                     ("Re-place ground and scenery", then(Request.PLACE_WORLD))]  # fmt: skip
         items += [("Save", then(Request.SAVE)), ("Save as...", then(Request.SAVE_AS)),
                   ("Open track...", then(Request.OPEN)), ("New track", then(Request.NEW)),
                   ("Keys", lambda: (resume(), setattr(ui, "show_help", True))),
                   ("Quit", then(Request.QUIT))]  # fmt: skip
         ui.dialog = Dialog("Paused", items, on_cancel=resume)
-
-    def place_world(self) -> None:
-        self.bus.send(Requested(Request.PLACE_WORLD))
 
     # --- files --------------------------------------------------------------------------------
     def save(self, then=None) -> None:
@@ -217,35 +214,43 @@ class ModeSystem(esper.Processor):
         self.unless_unsaved(leave)
 
     # --- crash recovery -----------------------------------------------------------------------
-    def offer_recovery(self) -> bool:
-        """At launch: offer the autosave a crashed game left (one at a time, newest first).
+    def offer_recovery(self, found: list | None = None) -> bool:
+        """At launch: offer the autosaves crashed games left, one at a time, newest first.
         True if a dialog was opened."""
         if self.recovery is None:
             return False
-        found = self.recovery.stale()
-        for problem in found.problems:
-            self.document.status.show(problem, 8.0)
-        if not found.recoveries:
+        if found is None:
+            stale = self.recovery.stale()
+            for problem in stale.problems:  # broken files were set aside: say so, once
+                self.document.status.show(problem, 8.0)
+            found = list(stale)
+        if not found:
             return False
-        rec = found.recoveries[0]
+        rec, rest = found[0], found[1:]
 
         def restore():
             doc = self.document
-            if doc.replace(rec.track, rec.original, saved=False):
+            if not doc.replace(rec.track, rec.original, saved=False):
+                return
+            try:
                 self.recovery.adopt(rec)  # this game looks after it from now on
                 doc.recovery_written = True
-                self._after_replace()
+            except OSError as err:  # kept where it was: offered again next time
+                doc.status.show(f"restored, but the autosave stays: {err}", 8.0)
+            else:
                 doc.status.show("restored the unsaved track: save it with Ctrl+S", 8.0)
+            self._after_replace()
 
         def discard():
             self.recovery.discard(rec)
-            self.offer_recovery()  # the next one, if a second crash left another
+            self.offer_recovery(rest)  # the next one, if another crash left one too
 
         stamp = time.strftime("%d %b %H:%M", time.localtime(rec.written))
         name = files.display_name(rec.name)
         self.ui.dialog = Dialog(f"Restore unsaved work on {name!r} from {stamp}?", [
             ("Restore it", restore),
             ("Discard it", discard),
+            ("Later", None),
         ], on_cancel=None)  # fmt: skip
         return True
 
