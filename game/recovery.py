@@ -193,7 +193,10 @@ class RecoveryStore:
             raise WriteError(self.folder, "is not a folder") from None
         except OSError as err:
             raise WriteError(self.folder, os_reason(err), err.errno) from None
-        self._lock = _Lock.claim(self.lock_path)
+        try:
+            self._lock = _Lock.claim(self.lock_path)
+        except WriteError as err:  # name the autosave, the file the player cares about
+            raise WriteError(self.path, err.reason, err.errno) from None
 
     def _check_offered(self, rec: Recovered) -> None:
         if rec.instance not in self._offered:
