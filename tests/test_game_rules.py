@@ -257,3 +257,30 @@ def test_entities_follow_edits_and_structural_changes():
     assert changes[-1].segments is None and changes[-1].opened
     assert counts() == (len(doc.track.points), len(doc.track.segments),
                         len(doc.geometry.chunks()))  # fmt: skip
+
+
+# --- writes that fail never stop the game --------------------------------------------------------
+def test_a_race_finishes_and_the_editor_saves_in_vain_on_an_unwritable_data_folder(
+        tmp_path, monkeypatch):  # fmt: skip
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("a file where the data folder should be")
+    monkeypatch.setenv("GFORCE_DATA_DIR", str(blocker / "data"))  # every write: ENOTDIR
+    game = HeadlessGame(TRACKS / "sprint.trk", autopilot=True)
+    for _ in range(900):
+        game.frame(dt=0.1)
+        if race(game).finished:
+            break
+    assert race(game).finished  # the records could not be written: the race went on
+    messages = [e for e in game.res.stats.events if e["kind"] == "records-not-saved"]
+    assert len(messages) == 1
+    assert game.document.status.current().startswith("best times not saved")
+    game.res.ui.switch(Mode.EDITOR)
+    track = game.document.track
+    assert game.document.apply(SetWidth(track, 2, track.points[2].width + 1.0, None))
+    edited = track.copy()
+    game.key("s", ctrl=True)  # a shipped track: asks for a name, then cannot write it
+    game.key("return")
+    assert game.document.dirty and game.document.track == edited  # the work is still there
+    status = game.document.status.current()
+    assert "not saved" in status or "cannot" in status, status
+    assert "\n" not in status
