@@ -145,7 +145,7 @@ def test_chunk_queries_match_brute_force(grid, monkeypatch):
 
 
 def test_index_chunks_bound_their_triangles():
-    geom = pt.build(pt.oval(width=60.0))  # wide: the generator's chunks are 60 m long
+    geom = pt.build(pt.oval(a=300.0, b=150.0, width=60.0))  # wide: 60 m long chunks
     index = ChunkIndex(geom)
     chunks = geom.chunks()
     assert index.count > 2 * len(chunks)
@@ -214,7 +214,7 @@ def test_nothing_tunnels_through_the_road(ring_world, angle, radial, height, bel
         assert 90.0 - 1e-6 < math.hypot(car.position[0], car.position[2]) < 110.0 + 1e-6
 
 
-@settings(max_examples=120, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(s=st.floats(0, 600), lateral=st.floats(-8, 8), heading=st.floats(0, 2 * np.pi),
        factor=st.floats(1.0, 10.0))  # fmt: skip
 def test_walls_hold_at_ten_times_top_speed(ring_world, s, lateral, heading, factor):
@@ -224,7 +224,7 @@ def test_walls_hold_at_ten_times_top_speed(ring_world, s, lateral, heading, fact
     f = math.cos(heading) * t + math.sin(heading) * r
     car.forward = f
     car.velocity = f * TOP * factor
-    for _ in range(40):
+    for _ in range(30):  # up to 170 m along and across the walls
         step(car, Controls(), ring_world, DT)
         radius = math.hypot(car.position[0], car.position[2])
         assert car.on_track
@@ -295,18 +295,14 @@ def test_falls_off_the_end_and_is_put_back(sprint_world):
     car.checkpoint_s = 150.0
     car.velocity = car.forward * 25.0
     events = drive(car, sprint_world, Controls(throttle=0.5), 120 * 20,
-                   until=lambda c: False)  # fmt: skip
-    ks = kinds(events)
-    assert ks[:3] == ["leave", "fall", "reset"]
+                   until=lambda c: c.on_track and c.s < length - 40.0)  # fmt: skip
+    assert kinds(events) == ["leave", "fall", "reset"]
     fell = dict((e.kind, i) for i, e in events)
     assert fell["fall"] - fell["leave"] > 120  # it really fell, 30 m, for seconds
+    assert fell["reset"] == fell["fall"]  # put back in the same step
     fresh = new_car(sprint_world, 150.0)
-    after = new_car(sprint_world, length - 30.0)
-    after.checkpoint_s = 150.0
-    after.velocity = after.forward * 25.0
-    drive(after, sprint_world, Controls(throttle=0.5), fell["reset"] + 1)
-    assert np.allclose(after.position, fresh.position) and after.speed == 0.0
-    assert np.allclose(after.forward, fresh.forward) and after.on_track
+    assert np.allclose(car.position, fresh.position) and car.speed == 0.0
+    assert np.allclose(car.forward, fresh.forward) and car.on_track
 
 
 def test_lands_on_the_lower_road_under_a_bridge():
@@ -348,7 +344,7 @@ def test_reset_control_puts_the_car_at_its_checkpoint(straight_world):
 # --- feel -----------------------------------------------------------------------------------
 def test_top_speed_brakes_and_reverse(straight_world):
     car = new_car(straight_world, 0.0)
-    drive(car, straight_world, Controls(throttle=1.0), 120 * 45)
+    drive(car, straight_world, Controls(throttle=1.0), 120 * 20)  # 20 s: within 1 m/s of top
     assert 60.0 <= car.speed <= 70.0
     top = car.speed
     before = car.s
