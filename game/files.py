@@ -223,6 +223,60 @@ def file_kind(mode: int) -> str:
     return "not a regular file"
 
 
+# --- reading without surprises ---------------------------------------------------------------
+class ReadError(OSError):
+    """A file that is there but cannot be read as a small regular file. `str(err)` is one
+    line, "<file>: cannot read: <reason>"; `.reason` the reason alone."""
+
+    def __init__(self, path: str | os.PathLike, reason: str, code: int | None = None):
+        super().__init__(code, reason, os.fspath(path))
+
+    def __reduce__(self):
+        return type(self), (self.filename, self.strerror, self.errno)
+
+    @property
+    def reason(self) -> str:
+        return self.strerror
+
+    def __str__(self) -> str:
+        return f"{display_name(self.filename)}: cannot read: {display_name(self.strerror)}"
+
+
+def read_regular(path: str | os.PathLike, limit: int) -> bytes:
+    """The content of a regular file of at most `limit` bytes. Never opens what could block or
+    never end: a FIFO, a device or a socket is refused after an lstat, the file is opened with
+    O_NONBLOCK and O_NOFOLLOW (a symlink is refused too). Raises FileNotFoundError when there
+    is nothing, ReadError (one line) for anything else."""
+    info = os.lstat(path)
+    if not stat.S_ISREG(info.st_mode):
+        raise ReadError(path, f"is {file_kind(info.st_mode)}, not a regular file")
+    too_big = f"is larger than {_size_text(limit)}"
+    if info.st_size > limit:
+        raise ReadError(path, too_big)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOFOLLOW", 0)
+    try:
+        fd = os.open(path, flags | getattr(os, "O_BINARY", 0))
+    except FileNotFoundError:
+        raise
+    except OSError as err:
+        raise ReadError(path, os_reason(err), err.errno) from None
+    with open(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):  # swapped after the lstat
+            raise ReadError(path, "is not a regular file")
+        try:
+            data = f.read(limit + 1)
+        except OSError as err:
+            raise ReadError(path, os_reason(err), err.errno) from None
+    if len(data) > limit:
+        raise ReadError(path, too_big)
+    return data
+
+
+def _size_text(n: int) -> str:
+    mib = n / (1024 * 1024)
+    return f"{mib:g} MiB" if mib >= 1 else f"{n} bytes"
+
+
 # --- the atomic writer ----------------------------------------------------------------------
 def write_atomic(path: str | bytes | os.PathLike, data: bytes | str, *,
                  backup: bool = False) -> Path:  # fmt: skip

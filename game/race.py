@@ -24,7 +24,13 @@ from typing import ClassVar
 
 import numpy as np
 
-from gforce.files import WriteError, display_name, user_records_dir, write_atomic
+from gforce.files import (
+    WriteError,
+    display_name,
+    read_regular,
+    user_records_dir,
+    write_atomic,
+)
 from gforce.physics.car import CarState, Event
 from gforce.physics.trackline import TrackLine, joint_s
 from gforce.track.build import TrackGeometry
@@ -35,6 +41,7 @@ COUNTDOWN = 3.0  # seconds of 3-2-1 before the start
 MAX_STEP = 50.0  # m of progress in one update; more is a jump (a reset, a fall), not driving
 RECORDS_FORMAT = "gforce-records"
 RECORDS_VERSION = 1
+MAX_RECORDS_BYTES = 1024 * 1024  # a few hundred bytes per track; more is not ours
 
 
 class RacePhase(Enum):
@@ -345,7 +352,7 @@ class RecordStore:
     def load(self) -> Records:
         """The stored records; a missing or unreadable file is no records, never an error."""
         try:
-            doc = json.loads(self.path.read_text(encoding="utf-8"))
+            doc = json.loads(read_regular(self.path, MAX_RECORDS_BYTES).decode("utf-8"))
             if doc.get("format") != RECORDS_FORMAT or doc.get("version") != RECORDS_VERSION:
                 return Records()
             best = doc.get("best_lap")

@@ -34,10 +34,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from gforce.files import (
+    ReadError,
     WriteError,
     display_name,
     file_kind,
     os_reason,
+    read_regular,
     user_recovery_dir,
     write_atomic,
 )
@@ -363,25 +365,10 @@ def _checked_meta(doc: dict) -> dict:
 
 
 def _read_regular(path: Path, limit: int) -> bytes:
-    """At most `limit` bytes of a regular file; never opens what could block or never end."""
-    info = os.lstat(path)  # FileNotFoundError goes to the caller
-    if not stat.S_ISREG(info.st_mode):
-        raise _Broken(f"is {file_kind(info.st_mode)}, not a regular file")
-    if info.st_size > limit:
-        raise _Broken(f"is larger than {limit // (1024 * 1024)} MiB")
     try:
-        fd = os.open(path, os.O_RDONLY | _O_SAFE)
-    except FileNotFoundError:
-        raise
-    except OSError as err:
-        raise _Broken(f"cannot be read: {os_reason(err)}") from None
-    with open(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):  # swapped after the lstat
-            raise _Broken("is not a regular file")
-        data = f.read(limit + 1)
-    if len(data) > limit:
-        raise _Broken(f"is larger than {limit // (1024 * 1024)} MiB")
-    return data
+        return read_regular(path, limit)
+    except ReadError as err:
+        raise _Broken(err.reason) from None
 
 
 def _broken_line(path: Path, reason: str) -> str:

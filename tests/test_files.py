@@ -22,6 +22,9 @@ import unicodedata
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from gforce import files, resources
 from gforce.files import WriteError, display_name, safe_track_name, track_name_problem
 from gforce.files import write_atomic as write
@@ -29,9 +32,6 @@ from gforce.track.build import TrackGeometry
 from gforce.track.export import export_track
 from gforce.track.model import TrackError
 from gforce.track.trackfile import load_track, save_track
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
 from tests import disk_faults
 from tests.disk_faults import FAULTS, temp_files
 
@@ -219,6 +219,26 @@ def test_a_read_only_folder_fails_for_root_too(tmp_path):
         save_track(load_track(DEFAULT), tmp_path / "data" / "tracks" / "x.trk")
 
 
+# --- reading ------------------------------------------------------------------------------
+@POSIX
+def test_read_regular_never_opens_what_could_block(tmp_path):
+    from gforce.files import ReadError, read_regular
+
+    os.mkfifo(tmp_path / "fifo")
+    (tmp_path / "link").symlink_to(tmp_path / "big")
+    (tmp_path / "big").write_bytes(b"x" * 101)
+    (tmp_path / "ok").write_bytes(b"x" * 100)
+    assert read_regular(tmp_path / "ok", 100) == b"x" * 100
+    for name, reason in (("fifo", "is a FIFO, not a regular file"),
+                         ("link", "is a symlink, not a regular file"),
+                         ("big", "is larger than 100 bytes")):  # fmt: skip
+        with pytest.raises(ReadError) as info:
+            read_regular(tmp_path / name, 100)
+        assert one_line(info.value) == f"{tmp_path / name}: cannot read: {reason}"
+    with pytest.raises(FileNotFoundError):
+        read_regular(tmp_path / "missing", 100)
+
+
 # --- killed saves ---------------------------------------------------------------------------
 SAVER = textwrap.dedent("""
     import sys
@@ -287,6 +307,7 @@ def test_one_function_names_the_user_data_folder(monkeypatch, tmp_path):
     """Tracks, records and autosaves live in one folder on every platform: platformdirs is
     asked once, the same way (with an app author, Windows would add a second folder level)."""
     import platformdirs
+
     from gforce.race import RecordStore
 
     monkeypatch.delenv("GFORCE_DATA_DIR", raising=False)
