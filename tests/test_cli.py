@@ -12,8 +12,12 @@ from pathlib import Path
 
 import pytest
 
+from tests import disk_faults
+from tests.disk_faults import FAULTS, temp_files
+
 ROOT = Path(__file__).resolve().parent.parent
 TRACKS = sorted((ROOT / "tracks").glob("*.trk"))
+disk = disk_faults.disk  # a fixture: a small tmpfs that can be filled or made read-only
 
 
 def gforce(*args, env=None, cwd=ROOT):
@@ -122,14 +126,61 @@ def test_export_to_an_unknown_format_is_a_usage_error(tmp_path):
     assert res.returncode == 2 and not (tmp_path / "x.stl").exists()
 
 
+def exec_argv(entry: Path) -> list[str]:
+    """The command of a menu entry, read as the Desktop Entry spec says (independently of the
+    code that wrote it): string escapes first, then double-quoted arguments, then %%."""
+    line = next(x for x in entry.read_text("utf-8").splitlines() if x.startswith("Exec="))
+    value, i, unescaped = line[5:], 0, []
+    string_escapes = {"s": " ", "n": "\n", "t": "\t", "r": "\r", "\\": "\\"}
+    while i < len(value):
+        if value[i] == "\\" and i + 1 < len(value) and value[i + 1] in string_escapes:
+            unescaped.append(string_escapes[value[i + 1]])
+            i += 2
+        else:
+            unescaped.append(value[i])
+            i += 1
+    text, argv, arg, quoted, i = "".join(unescaped), [], None, False, 0
+    while i < len(text):
+        c = text[i]
+        if quoted:
+            if c == "\\" and text[i + 1] in '"`$\\':
+                arg += text[i + 1]
+                i += 1
+            elif c == '"':
+                quoted = False
+            else:
+                arg += c
+        elif c == " ":
+            if arg is not None:
+                argv.append(arg)
+            arg = None
+        elif c == '"':
+            quoted, arg = True, arg or ""
+        else:
+            arg = (arg or "") + c
+        i += 1
+    assert not quoted, f"unterminated quote in {line!r}"
+    if arg is not None:
+        argv.append(arg)
+    return [a.replace("%%", "%") for a in argv]
+
+
+def validate_entry(entry: Path) -> None:
+    validator = shutil.which("desktop-file-validate")
+    if validator is None and not os.environ.get("CI"):
+        pytest.skip("desktop-file-validate is not installed here (CI installs it)")
+    assert validator, "CI must install desktop-file-utils"
+    res = subprocess.run([validator, str(entry)], capture_output=True, text=True)
+    assert res.returncode == 0, res.stdout + res.stderr
+
+
 def test_install_desktop_writes_a_valid_entry_and_uninstall_removes_it(tmp_path):
     env = {"XDG_DATA_HOME": str(tmp_path)}
     assert gforce("install-desktop", env=env).returncode == 0
     entry = tmp_path / "applications" / "gforce.desktop"
     icon = tmp_path / "icons" / "hicolor" / "256x256" / "apps" / "gforce.png"
     assert entry.exists() and icon.read_bytes().startswith(b"\x89PNG")
-    exec_line = next(line for line in entry.read_text().splitlines() if line.startswith("Exec="))
-    command = exec_line[5:].split()
+    command = exec_argv(entry)
     assert Path(command[0]).exists()
     # the menu entry's command starts the game (here headless, for a few frames)
     started = subprocess.run(
@@ -140,14 +191,53 @@ def test_install_desktop_writes_a_valid_entry_and_uninstall_removes_it(tmp_path)
                  PYTHONPATH=str(ROOT)),
     )  # fmt: skip
     assert started.returncode == 0, started.stderr
-    validator = shutil.which("desktop-file-validate")
-    if validator is None and not os.environ.get("CI"):
-        pytest.skip("desktop-file-validate is not installed here (CI installs it)")
-    assert validator, "CI must install desktop-file-utils"
-    res = subprocess.run([validator, str(entry)], capture_output=True, text=True)
-    assert res.returncode == 0, res.stdout + res.stderr
+    validate_entry(entry)
     assert gforce("install-desktop", "--uninstall", env=env).returncode == 0
     assert not entry.exists() and not icon.exists()
+
+
+@pytest.mark.skipif(os.name != "posix", reason="a shell launcher")
+def test_a_menu_entry_for_an_install_path_with_spaces_and_quotes_is_valid_and_starts(tmp_path):
+    from gforce.desktop import desktop_entry
+    from gforce.files import write_atomic
+
+    folder = tmp_path / "My Games (x86)" / "it's 100% \"$HOME\" `here` \\ there"
+    folder.mkdir(parents=True)
+    launcher = folder / "gforce"
+    launcher.write_text(f'#!/bin/sh\nexec "{sys.executable}" -m gforce "$@"\n')
+    launcher.chmod(0o755)
+    entry = write_atomic(tmp_path / "applications" / "gforce.desktop",
+                         desktop_entry([str(launcher), "--size", "800x600"]))  # fmt: skip
+    validate_entry(entry)
+    command = exec_argv(entry)
+    assert command == [str(launcher), "--size", "800x600"]
+    res = subprocess.run([command[0], "--version"], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0 and res.stdout.startswith("gforce"), res.stderr
+
+
+def test_a_relative_xdg_data_home_is_ignored(tmp_path):
+    """The XDG base directory spec: relative paths are invalid and must be ignored."""
+    env = {"XDG_DATA_HOME": "relative/share", "HOME": str(tmp_path / "home")}
+    res = gforce("install-desktop", env=env, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "home" / ".local" / "share" / "applications" / "gforce.desktop").exists()
+    assert not (tmp_path / "relative").exists()
+
+
+@pytest.mark.skipif(os.name != "posix", reason="tmpfs")
+@pytest.mark.parametrize("fault", FAULTS)
+def test_install_desktop_on_a_full_disk_or_read_only_folder_is_one_line(disk, fault):
+    env = {"XDG_DATA_HOME": str(disk.folder)}
+    assert gforce("install-desktop", env=env).returncode == 0
+    entry = disk.folder / "applications" / "gforce.desktop"
+    icon = disk.folder / "icons" / "hicolor" / "256x256" / "apps" / "gforce.png"
+    before = entry.read_bytes(), icon.read_bytes()
+    disk.fail(fault)
+    res = gforce("install-desktop", env=env)
+    reason = "no space left on the disk" if fault == "full disk" else "the folder is read-only"
+    assert res.returncode == 1 and res.stderr == f"{icon}: cannot write: {reason}\n"
+    assert (entry.read_bytes(), icon.read_bytes()) == before
+    assert temp_files(disk.folder) == []
 
 
 def test_installed_wheel_carries_tracks_and_shaders_under_gforce_only(tmp_path):
