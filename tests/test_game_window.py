@@ -1,5 +1,10 @@
-"""The real game launched headless from the command line: a frame of the default track shows
-sky, road and car where they belong; --stats and --screenshot write what SPEC §4 says."""
+"""The real game launched headless from the command line: its first frames show sky, road and
+car where they belong, the editor shows the track, --stats and --screenshot write their files,
+and a broken file or a missing display is one line and exit 1.
+
+Two launches in all (race and editor, a few frames each); the error paths run `gforce`'s own
+entry point in this process, since they end before any window opens.
+"""
 
 from __future__ import annotations
 
@@ -12,13 +17,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gforce import cli
+
 ROOT = Path(__file__).resolve().parent.parent
+FRAMES = 3  # the chase camera starts behind the car: the first frame already shows it all
 
 
 def run_game(tmp_path, *args):
     env = dict(os.environ, SDL_VIDEODRIVER="offscreen", PYOPENGL_PLATFORM="egl",
-               SDL_AUDIODRIVER="dummy", GFORCE_DATA_DIR=str(tmp_path / "data"),
-               PYTHONPATH=str(ROOT))  # fmt: skip
+               SDL_AUDIODRIVER="dummy", GFORCE_DATA_DIR=str(tmp_path / "data"))  # fmt: skip
     return subprocess.run([sys.executable, "-m", "gforce", *args], env=env, cwd=ROOT,
                           capture_output=True, text=True, timeout=300)  # fmt: skip
 
@@ -36,8 +43,10 @@ def default_frame(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("frame")
     shot, stats = tmp / "frame.png", tmp / "stats.json"
     res = run_game(tmp, "play", "tracks/default.trk", "--offscreen", "--size", "640x360",
-                   "--frames", "20", "--stats", str(stats), "--screenshot", str(shot))  # fmt: skip
+                   "--frames", str(FRAMES), "--stats", str(stats),
+                   "--screenshot", str(shot))  # fmt: skip
     assert res.returncode == 0, res.stderr
+    assert res.stderr == ""  # no warnings, no driver noise
     return load_png(shot), json.loads(stats.read_text())
 
 
@@ -69,35 +78,35 @@ def test_red_car_is_in_the_lower_middle(default_frame):
 def test_stats_file_has_one_time_per_frame(default_frame):
     _, stats = default_frame
     assert set(stats) >= {"frame_ms", "laps", "events"}
-    assert len(stats["frame_ms"]) == 20 and all(v > 0 for v in stats["frame_ms"])
+    assert len(stats["frame_ms"]) == FRAMES and all(v > 0 for v in stats["frame_ms"])
 
 
 def test_editor_mode_opens_and_shows_the_track(tmp_path):
     shot = tmp_path / "editor.png"
     res = run_game(tmp_path, "edit", "tracks/loop.trk", "--offscreen", "--size", "640x360",
-                   "--frames", "3", "--screenshot", str(shot))  # fmt: skip
+                   "--frames", "2", "--screenshot", str(shot))  # fmt: skip
     assert res.returncode == 0, res.stderr
     img = load_png(shot)
     yellow = (img[..., 0] > 200) & (img[..., 1] > 170) & (img[..., 2] < 90)  # joint markers
     assert yellow.sum() > 50
 
 
-def test_a_broken_track_is_one_line_and_exit_1(tmp_path):
+def test_a_broken_track_is_one_line_and_exit_1(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path / "data"))
     bad = tmp_path / "bad.trk"
     bad.write_text("{not json")
-    res = run_game(tmp_path, "play", str(bad), "--offscreen", "--frames", "1")
-    assert res.returncode == 1
-    assert len(res.stderr.strip().splitlines()) == 1 and str(bad) in res.stderr
+    assert cli.main(["play", str(bad), "--offscreen", "--frames", "1"]) == 1
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and str(bad) in err
 
 
-def test_no_display_is_one_line_and_exit_1(tmp_path):
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER", "PYOPENGL_PLATFORM")}
-    env.update(PYTHONPATH=str(ROOT), GFORCE_DATA_DIR=str(tmp_path), SDL_AUDIODRIVER="dummy")
-    res = subprocess.run([sys.executable, "-m", "gforce"], env=env, cwd=ROOT, capture_output=True,
-                         text=True, timeout=120)  # fmt: skip
-    assert res.returncode == 1
-    assert res.stderr.strip().splitlines() == [
+def test_no_display_is_one_line_and_exit_1(tmp_path, capsys, monkeypatch):
+    for name in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path))
+    monkeypatch.setattr(sys, "platform", "linux")
+    assert cli.main([]) == 1
+    assert capsys.readouterr().err.strip().splitlines() == [
         "gforce: cannot open a window: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
         "--offscreen runs headless"
     ]
