@@ -16,6 +16,9 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
 from gforce.gfx import renderer as renderer_module  # noqa: E402
 from gforce.gfx.camera import Camera  # noqa: E402
 from gforce.gfx.scenery import CROWN, on_road  # noqa: E402
@@ -23,8 +26,6 @@ from gforce.gfx.world import GROUND_SINK, lowest_road, place_world  # noqa: E402
 from gforce.track.build import TrackGeometry  # noqa: E402
 from gforce.track.design import from_parametric  # noqa: E402
 from gforce.track.model import Track, TrackPoint  # noqa: E402
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 SIZE = (640, 360)
 JOINT = 12  # the oval's joint at the top of its long side, at (0, 0, 150)

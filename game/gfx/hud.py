@@ -14,8 +14,10 @@ import pygame
 
 from .buffers import GpuMesh
 from .gl import GL
+from .menu_layout import MIN_WIDTH, ROW_HALF, TITLE_Y, menu_layout, ui_scale
 from .scene import Hud
 from .shaders import Program
+from .textfit import Fitted, fit_text
 
 VERTEX = np.dtype([("pos", np.float32, 2), ("uv", np.float32, 2), ("color", np.uint8, 4),
                    ("box", np.float32, 4), ("radius", np.float32)])  # fmt: skip
@@ -31,6 +33,12 @@ GREEN = (0.35, 0.92, 0.45, 1.0)
 RED = (1.0, 0.33, 0.3, 1.0)
 PANEL = (0.04, 0.05, 0.08, 0.58)
 SHADOW = (0.0, 0.0, 0.0, 0.6)
+# Menu text sizes (at 720 px height) and the floors they may shrink to before a title wraps
+# onto two lines or anything is elided; margins inside the panel on each side.
+TITLE_SIZE, TITLE_FLOOR, TITLE_MARGIN = 40, 24, 24
+ITEM_SIZE, ITEM_FLOOR, ITEM_MARGIN = 30, 20, 36
+TITLE_LEADING = 1.0  # two title lines: centre to centre, in font heights
+FIT_CACHE = 64  # fitted strings kept (a menu's few strings, for every window size seen)
 
 
 def format_time(t: float | None) -> str:
@@ -178,6 +186,9 @@ class HudRenderer:
         self.atlas = GlyphAtlas()
         self._blocks: list[np.ndarray] = []  # rows: rect 4, uv 4, radius, 4 corner colours
         self.k = 1.0
+        self.menu_rect: tuple[float, float, float, float] | None = None  # x, y, w, h drawn
+        self.menu_title: Fitted | None = None  # the menu title as drawn: size and lines
+        self._fits: OrderedDict[tuple, Fitted] = OrderedDict()
 
     # --- primitives (pixels, y down) ----------------------------------------------------------
     def _add(self, rects, uvs, colors, radius: float) -> None:
@@ -224,10 +235,33 @@ class HudRenderer:
     def text_width(self, s: str, size: float) -> float:
         return self._layout(s, size)[1] if s else 0.0
 
+    def fit(self, s: str, width: float, size: float, floor: float, max_lines: int = 1,
+            elide: str = "end") -> Fitted:  # fmt: skip
+        """s fitted to `width` pixels (textfit.fit_text), measured with the glyphs it is drawn
+        with; sizes are at 720 px height like text()'s. Draw each line at Fitted.px / self.k."""
+        px, floor_px = self._px(size), self._px(floor)
+        key = (s, round(width, 2), px, floor_px, max_lines, elide)
+        got = self._fits.get(key)
+        if got is None:
+            got = self._fits[key] = fit_text(s, width, px, floor_px, self._advances, max_lines,
+                                             elide)  # fmt: skip
+            while len(self._fits) > FIT_CACHE:
+                self._fits.popitem(last=False)
+        return got
+
+    def _px(self, size: float) -> int:
+        return max(6, int(round(size * self.k)))
+
+    def _advances(self, s: str, px: int) -> np.ndarray:
+        """Pixel advance of each character of s at px, as _layout places them."""
+        base = min(px, MAX_GLYPH)
+        adv = np.array([self.atlas.glyph(ch, base)[8] for ch in s], dtype=np.float64)
+        return adv * (px / base)
+
     def _layout(self, s: str, size: float) -> tuple[np.ndarray, float, float]:
         """Glyph quads at the window's scale; text bigger than MAX_GLYPH is drawn scaled up,
         so one glyph always fits the atlas whatever the window size."""
-        px = max(6, int(round(size * self.k)))
+        px = self._px(size)
         if px <= MAX_GLYPH:
             return self.atlas.layout(s, px)
         quads, w, h = self.atlas.layout(s, MAX_GLYPH)
@@ -248,8 +282,9 @@ class HudRenderer:
 
     def _build(self, hud: Hud, size, time_s: float) -> None:
         w, h = size
-        self.k = k = max(0.5, h / 720.0)
+        self.k = k = ui_scale(h)
         self._blocks = []
+        self.menu_rect = self.menu_title = None
         self._race_panel(hud, k)
         self._speed(hud, w, h, k, time_s)
         if hud.title:
@@ -332,21 +367,36 @@ class HudRenderer:
             self.panel(x + 16 * k, by, fw, bh, (cool, mid, mid, cool), radius=bh / 2)
 
     def _menu(self, hud: Hud, w, h, k: float) -> None:
+        """The panel hugs its text up to menu_layout's widest; rows sit where the layout says
+        (the dialog maps clicks with the same layout). A title too wide shrinks, then wraps
+        onto two lines, then is elided; an item shrinks, then loses its middle."""
         m = hud.menu
-        pw = max(360 * k, max(self.text_width(s, 30) for s in [m.title, *m.items]) + 90 * k)
-        ph = (112 + 50 * len(m.items)) * k
-        x, y = w / 2 - pw / 2, h / 2 - ph / 2
+        lay = menu_layout((w, h), len(m.items))
+        widest = max((self.text_width(s, ITEM_SIZE) for s in m.items), default=0.0)
+        want = max(MIN_WIDTH * k, widest + 2 * ITEM_MARGIN * k,
+                   self.text_width(m.title, TITLE_SIZE) + 2 * TITLE_MARGIN * k)  # fmt: skip
+        pw = min(lay.max_width, want)
+        x, y = w / 2 - pw / 2, lay.top
+        self.menu_rect = (x, y, pw, lay.height)
         self.panel(0, 0, w, h, (0.0, 0.0, 0.0, 0.35), radius=0)
-        self.panel(x, y, pw, ph, (0.04, 0.05, 0.08, 0.85), radius=14 * k)
-        self.text(m.title, w / 2, y + 42 * k, 40, WHITE, "mc")
+        self.panel(x, y, pw, lay.height, (0.04, 0.05, 0.08, 0.85), radius=14 * k)
+        self.menu_title = title = self.fit(m.title, pw - 2 * TITLE_MARGIN * k, TITLE_SIZE,
+                                           TITLE_FLOOR, 2)  # fmt: skip
+        step = self._layout(title.lines[0], title.px / k)[2] * TITLE_LEADING
+        for n, line in enumerate(title.lines):
+            ty = y + TITLE_Y * k + (n - (len(title.lines) - 1) / 2) * step
+            self.text(line, w / 2, ty, title.px / k, WHITE, "mc")
         for i, item in enumerate(m.items):
-            iy = y + (100 + 50 * i) * k
+            iy = lay.row_y(i)
+            fitted = self.fit(item, pw - 2 * ITEM_MARGIN * k, ITEM_SIZE, ITEM_FLOOR,
+                              elide="middle")  # fmt: skip
+            color = DIM
             if i == m.selected:
-                self.panel(x + 24 * k, iy - 20 * k, pw - 48 * k, 40 * k, (1.0, 0.76, 0.18, 0.9),
-                           radius=20 * k)  # fmt: skip
-                self.text(item, w / 2, iy, 30, (0.08, 0.08, 0.1, 1.0), "mc")
-            else:
-                self.text(item, w / 2, iy, 30, DIM, "mc")
+                r = ROW_HALF * k
+                self.panel(x + 24 * k, iy - r, pw - 48 * k, 2 * r, (1.0, 0.76, 0.18, 0.9),
+                           radius=r)  # fmt: skip
+                color = (0.08, 0.08, 0.1, 1.0)
+            self.text(fitted.lines[0], w / 2, iy, fitted.px / k, color, "mc")
 
     def _help(self, hud: Hud, w, h, k: float) -> None:
         rows = hud.help
