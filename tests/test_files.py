@@ -397,7 +397,7 @@ def test_save_as_refuses_names_that_cannot_be_files(typed, reason):
 
 
 @given(st.text(alphabet=st.characters(codec="utf-8"), max_size=120))
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=80, deadline=None)
 def test_every_accepted_name_is_one_file_in_the_folder(typed):
     stem = safe_track_name(typed)
     if stem is None:

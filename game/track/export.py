@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pygltflib
+
 from gforce.files import write_atomic
 
 from .build import Centerline, TrackGeometry
