@@ -31,7 +31,7 @@ MAX_TRIANGLES = MAX_SAMPLES * TRIS_PER_INTERVAL  # the mesh: one strip of triang
 
 
 def _km(metres: float) -> str:
-    return f"{metres / 1000:.0f} km" if metres >= 10_000 else f"{metres / 1000:.1f} km"
+    return f"{metres / 1000:.1f}".removesuffix(".0") + " km"  # 280 km, 100.4 km, 0.5 km
 
 
 def segment_chord(ctrl: np.ndarray) -> float:

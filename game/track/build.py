@@ -398,5 +398,17 @@ _NO_SAMPLES = SegmentSamples(*(np.zeros((0, 3)) for _ in range(6)), length=0.0)
 _EMPTY = SegmentGeometry(_NO_SAMPLES, np.zeros(3), np.zeros(3))
 
 
+def measure(track: Track) -> tuple[float, int]:
+    """(length in metres, sample intervals) of the track, after checking it against the
+    geometry budget, without building it: the budget's first steps alone (TrackError)."""
+    probe = TrackGeometry.__new__(TrackGeometry)
+    probe.track = track
+    probe.segments = [_EMPTY] * len(track.segments)
+    if not probe.segments:
+        raise TrackError("segments: a track needs at least one segment")
+    plans = probe._plan(list(range(len(track.segments))), {})
+    return sum(p.length for p in plans.values()), sum(p.intervals for p in plans.values())
+
+
 def build_track(track: Track) -> TrackGeometry:
     return TrackGeometry(track)
