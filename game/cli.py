@@ -121,6 +121,8 @@ def cmd_check(paths: list[str]) -> int:
             problems = check_track(geom)
         except TrackError as err:
             problems = [str(err) if str(err).startswith(path) else f"{path}: {err}"]
+        except MemoryError:  # the budget should prevent it; one line all the same
+            problems = [f"{path}: too big to build: out of memory"]
         else:
             problems = [f"{path}: {p}" for p in problems]
         if problems:
@@ -148,6 +150,9 @@ def cmd_export(track_path: str, out: str) -> int:
     except TrackError as err:
         msg = str(err)
         print(msg if msg.startswith(track_path) else f"{track_path}: {msg}", file=sys.stderr)
+        return 1
+    except MemoryError:
+        print(f"{track_path}: too big to export: out of memory", file=sys.stderr)
         return 1
     except OSError as err:
         print(f"{out}: cannot write: {err.strerror or err}", file=sys.stderr)

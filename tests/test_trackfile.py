@@ -428,6 +428,19 @@ def test_too_many_points_within_the_size_limit_are_refused_before_parsing(tmp_pa
     )
 
 
+def test_escaped_pos_keys_are_counted_while_parsing(monkeypatch):
+    """"p\\u006fs" is "pos" once decoded: the byte count before parsing misses it, the parser's
+    own count refuses the file at the first point over the limit, before the list is built."""
+    doc = oval_doc()
+    point = '{"p\\u006fs": [0.0, 0.0, 0.0], "roll": 0.0, "width": 12.0}'
+    text = text_of(doc).replace('"points": [', '"points": [' + (point + ",") * (MAX_POINTS + 1))
+    assert text.count('"pos"') <= MAX_POINTS
+    built = []
+    monkeypatch.setattr(trackfile, "_build", lambda *a: built.append(a))
+    assert refused(text) == f"points: more than {MAX_POINTS} points, not loaded"
+    assert built == []
+
+
 def test_exactly_the_point_limit_is_allowed():
     n = MAX_POINTS
     points = [TrackPoint((float(i), 0.0, 0.0)) for i in range(n)]

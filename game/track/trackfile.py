@@ -1,4 +1,4 @@
-"""The track file format `gforce-track` version 1 (SPEC §2): load, save, canonical text.
+"""The track file format `gforce-track` version 1 (docs/track-format.md): load, save, text.
 
 Loading never shows a traceback and never hangs: the size and point limits are checked before
 parsing, JSON nesting is bounded, and every problem becomes one `TrackError` line
@@ -63,7 +63,7 @@ def loads_track(data: bytes | str, source: str = "<string>") -> tuple[Track, lis
     except RecursionError:
         raise TrackError(f"{source}: nested too deeply") from None
     except MemoryError:
-        raise TrackError(f"{source}: too large to load") from None
+        raise TrackError(f"{source}: too big to load: out of memory") from None
     except Exception as e:  # the promise is one line for any input, even if a check is missing
         what = clean_text(f"{type(e).__name__}: {e}")[:200]
         raise TrackError(f"{source}: cannot be read ({what})") from None
@@ -122,8 +122,10 @@ def _parse_json(text: str, source: str) -> object:
             parse_constant=_refuse_constant,
             parse_float=_parse_float,
             parse_int=_parse_int,
-            object_pairs_hook=_make_object,
+            object_pairs_hook=_PointCounter(),
         )
+    except _TooManyPoints:
+        _fail(source, "points", f"more than {MAX_POINTS} points, not loaded")
     except json.JSONDecodeError as e:
         where = f"line {e.lineno} column {e.colno}"
         raise TrackError(f"{source}: {where}: not valid JSON: {e.msg}") from None
@@ -146,6 +148,27 @@ def _parse_int(text: str) -> int | _BadNumber:
     if len(text) > MAX_INT_DIGITS + 1:  # +1 for a sign; also avoids int()'s digit limit error
         return _BadNumber(text, "too large")
     return int(text)
+
+
+class _TooManyPoints(Exception):
+    """More objects with a "pos" key than a track may have points: parsing stops at once."""
+
+
+class _PointCounter:
+    """Counts objects with a decoded "pos" key while parsing (an escaped key like "p\\u006fs"
+    passes the cheap byte count before parsing), so a huge point list is never built."""
+
+    def __init__(self) -> None:
+        self.count = 0
+
+    def __call__(self, pairs: list[tuple[str, object]]) -> dict:
+        for key, _ in pairs:
+            if key == "pos":
+                self.count += 1
+                if self.count > MAX_POINTS:
+                    raise _TooManyPoints
+                break
+        return _make_object(pairs)
 
 
 def _make_object(pairs: list[tuple[str, object]]) -> dict:
@@ -356,7 +379,8 @@ def _block(key: str, items: list[str]) -> str:
 
 
 def dumps_track(track: Track) -> str:
-    """The canonical file text: SPEC key order, then extras; one point and one segment a line."""
+    """The canonical file text: the format's key order, then extras; one point and one segment
+    a line."""
     entries = [
         f'  "format": "{FORMAT}"',
         f'  "version": {VERSION}',
