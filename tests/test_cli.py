@@ -1,4 +1,7 @@
-"""The command line as a user meets it: exit codes, one-line errors, exports, the launcher."""
+"""The command line as a user meets it: exit codes, one-line errors, exports, the launcher.
+
+A few tests start `gforce` as a program; the rest call its entry point (gforce.cli:main, what
+the `gforce` script runs) in this process, which is the same code without a second start-up."""
 
 from __future__ import annotations
 
@@ -12,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from gforce import cli
 from tests import disk_faults
 from tests.disk_faults import FAULTS, temp_files
 
@@ -33,27 +37,28 @@ def test_check_accepts_every_shipped_track():
     assert res.stdout.count(": ok") == len(TRACKS)
 
 
-def test_check_reports_one_line_and_exit_1_for_a_broken_file(tmp_path):
+def test_check_reports_one_line_and_exit_1_for_a_broken_file(tmp_path, capsys):
     doc = json.loads((ROOT / "tracks" / "sprint.trk").read_text())
     doc["points"][3]["width"] = -3
     bad = tmp_path / "bad.trk"
     bad.write_text(json.dumps(doc))
-    res = gforce("check", str(bad))
-    assert res.returncode == 1
-    lines = res.stderr.strip().splitlines()
+    assert cli.main(["check", str(bad)]) == 1
+    lines = capsys.readouterr().err.strip().splitlines()
     assert lines == [f"{bad}: points[3].width: must be between 1 and 200, got -3"]
 
 
-def test_check_names_a_missing_file(tmp_path):
-    res = gforce("check", str(tmp_path / "nope.trk"))
-    assert res.returncode == 1 and str(tmp_path / "nope.trk") in res.stderr
-    assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
+def test_check_names_a_missing_file(tmp_path, capsys):
+    assert cli.main(["check", str(tmp_path / "nope.trk")]) == 1
+    err = capsys.readouterr().err
+    assert str(tmp_path / "nope.trk") in err and len(err.strip().splitlines()) == 1
 
 
-def test_usage_errors_exit_2():
-    assert gforce("check").returncode == 2
-    assert gforce("frobnicate").returncode == 2
-    assert gforce("drive", "x.trk", "--laps", "zero").returncode == 2
+@pytest.mark.parametrize("argv", [["check"], ["frobnicate"], ["drive", "x.trk", "--laps", "zero"],
+                                  ["--size", "10x10"], ["--frames", "0"], ["--fullscreen", "-x"]])
+def test_usage_errors_exit_2(argv, capsys):
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: gforce") and "Traceback" not in err
 
 
 def test_version_comes_from_the_package_metadata():
@@ -71,8 +76,6 @@ def test_version_comes_from_the_package_metadata():
     (["edit", "x.trk", "--frames", "2"], "edit", "x.trk", (1280, 720), 2),
 ])  # fmt: skip
 def test_window_options_work_without_a_command(monkeypatch, argv, mode, track, size, frames):
-    from gforce import cli
-
     seen = []
     monkeypatch.setattr(cli, "cmd_window", lambda args, m: seen.append((args, m)) or 0)
     assert cli.main(argv) == 0
@@ -90,13 +93,10 @@ def test_a_track_given_first_is_raced(tmp_path):
     assert shot.read_bytes().startswith(b"\x89PNG")
 
 
-def test_bad_window_options_without_a_command_are_usage_errors_and_a_missing_track_is_1():
-    res = gforce("--size", "10x10")
-    assert res.returncode == 2 and "--size" in res.stderr and "Traceback" not in res.stderr
-    assert gforce("--frames", "0").returncode == 2
-    res = gforce("nowhere.trk", "--offscreen", "--frames", "1")
-    assert res.returncode == 1
-    assert res.stderr.strip().splitlines() == ["nowhere.trk: no such file"]
+def test_a_missing_track_without_a_command_is_one_line_and_exit_1(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path))
+    assert cli.main(["nowhere.trk", "--offscreen", "--frames", "1"]) == 1
+    assert capsys.readouterr().err.strip().splitlines() == ["nowhere.trk: no such file"]
 
 
 def test_headless_commands_never_load_pygame_or_opengl():
@@ -110,20 +110,19 @@ def test_headless_commands_never_load_pygame_or_opengl():
 
 def test_export_writes_all_three_formats_that_an_outside_checker_accepts(tmp_path):
     outs = []
-    for track in TRACKS:
+    for track in TRACKS:  # the entry point in this process: 21 launches would take a minute
         for suffix in (".obj", ".glb", ".json"):
             out = tmp_path / f"{track.stem}{suffix}"
-            res = gforce("export", str(track), "-o", str(out))
-            assert res.returncode == 0, res.stderr
+            assert cli.main(["export", str(track), "-o", str(out)]) == 0
             outs.append(str(out))
     res = subprocess.run([sys.executable, str(ROOT / "tools" / "check_exports.py"), *outs],
                          capture_output=True, text=True, timeout=300)  # fmt: skip
     assert res.returncode == 0, res.stdout + res.stderr
 
 
-def test_export_to_an_unknown_format_is_a_usage_error(tmp_path):
-    res = gforce("export", str(TRACKS[0]), "-o", str(tmp_path / "x.stl"))
-    assert res.returncode == 2 and not (tmp_path / "x.stl").exists()
+def test_export_to_an_unknown_format_is_a_usage_error(tmp_path, capsys):
+    assert cli.main(["export", str(TRACKS[0]), "-o", str(tmp_path / "x.stl")]) == 2
+    assert not (tmp_path / "x.stl").exists() and ".stl" in capsys.readouterr().err
 
 
 def exec_argv(entry: Path) -> list[str]:
