@@ -30,12 +30,12 @@ SIZE = (640, 360)
 
 
 def oval() -> Track:
-    """A flat 600 m x 300 m oval: long straights either side."""
+    """A flat 600 m x 300 m ellipse (every turn within what a car can follow)."""
 
     def curve(u):
         a = 2 * np.pi * u
-        x = 300 * np.sign(np.cos(a)) * np.abs(np.cos(a)) ** 0.6
-        z = 150 * np.sign(np.sin(a)) * np.abs(np.sin(a)) ** 0.6
+        x = 300 * np.cos(a)
+        z = 150 * np.sin(a)
         return np.stack((x, np.zeros_like(x), z), -1)
 
     return from_parametric(curve, 16, True, width=14.0, checkpoint_joints=[4, 8, 12])
