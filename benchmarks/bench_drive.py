@@ -1,9 +1,9 @@
 """Simulation benchmark: `python benchmarks/bench_drive.py [TRACK] [--laps N] [--boost]`.
 
-The autopilot races the track headless, as `gforce drive` does, and the time of every call is
-split into physics, autopilot and race rules. Prints simulated seconds per wall second (the
-ratio to real time; target ≥ 30×, i.e. ≤ 0.28 ms per 120 Hz step) against a baseline measured
-in the same run: the cost of one small numpy operation on this machine, so the step's cost
+The autopilot races the track headless through the race simulation, as `gforce drive` and the
+game do, and the time of every step is split into physics, autopilot, race rules and the
+simulation's own bookkeeping. Prints simulated seconds per wall second (the ratio to real
+time; target ≥ 30×, i.e. ≤ 0.28 ms per 120 Hz step) against a baseline measured in the same run: the cost of one small numpy operation on this machine, so the step's cost
 can also be read as "so many numpy calls".
 """
 
@@ -13,6 +13,7 @@ import argparse
 import json
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -20,14 +21,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from gforce import sim as sim_module  # noqa: E402
 from gforce.physics.autopilot import Autopilot  # noqa: E402
-from gforce.physics.car import new_car, step  # noqa: E402
-from gforce.physics.world import World  # noqa: E402
 from gforce.race import Race  # noqa: E402
+from gforce.sim import DT, RaceSim  # noqa: E402
 from gforce.track.build import TrackGeometry  # noqa: E402
 from gforce.track.trackfile import load_track  # noqa: E402
 
-DT = 1.0 / 120.0
 TARGET_RATIO = 30.0
 
 
@@ -41,36 +41,50 @@ def numpy_op_cost(repeats: int = 20000) -> float:
     return (time.perf_counter() - start) / repeats
 
 
+@contextmanager
+def timed(owner, name: str, totals: dict[str, float], key: str):
+    """Adds the time of every call of owner.name to totals[key] while the block runs."""
+    inner = getattr(owner, name)
+    clock = time.perf_counter
+
+    def wrapper(*args, **kwargs):
+        start = clock()
+        try:
+            return inner(*args, **kwargs)
+        finally:
+            totals[key] += clock() - start
+
+    setattr(owner, name, wrapper)
+    try:
+        yield
+    finally:
+        setattr(owner, name, inner)
+
+
 def run(path: str, laps: int, boost: bool) -> dict:
     track = load_track(path)
     geom = TrackGeometry(track)
-    world = World(geom)
-    race = Race(geom, laps=laps, countdown=0.0, line=world.line)
-    car = new_car(world, 0.0)
-    pilot = Autopilot(geom, boost=boost, params=car.params)
+    sim = RaceSim(geom, laps=laps, countdown=0.0, autopilot=True, boost=boost)
+    parts = {"physics": 0.0, "autopilot": 0.0, "race": 0.0}
     clock = time.perf_counter
-    t_pilot = t_physics = t_race = 0.0
-    steps = 0
+    wall = 0.0
     limit = 120 * (60 + laps * max(120.0, geom.length / 4.0))
-    while not race.finished and steps < limit:
-        a = clock()
-        controls = pilot.controls(car)
-        b = clock()
-        events = step(car, controls, world, DT)
-        c = clock()
-        race.update(car, events, DT)
-        d = clock()
-        t_pilot += b - a
-        t_physics += c - b
-        t_race += d - c
-        steps += 1
-    wall = t_pilot + t_physics + t_race
+    with (timed(sim_module, "step", parts, "physics"),
+          timed(Autopilot, "controls", parts, "autopilot"),
+          timed(Race, "update", parts, "race")):  # fmt: skip
+        while not sim.finished and sim.steps < limit:
+            start = clock()
+            sim.step()
+            wall += clock() - start
+    steps = sim.steps
+    own = wall - sum(parts.values())
     return {
-        "track": track.name, "length_m": geom.length, "chunks": world.index.count,
-        "completed": race.finished, "laps": [lap.time for lap in race.laps], "steps": steps,
+        "track": track.name, "length_m": geom.length, "chunks": sim.world.index.count,
+        "completed": sim.finished, "laps": [lap.time for lap in sim.race.laps], "steps": steps,
         "sim_seconds": steps * DT, "wall_seconds": wall, "ratio": steps * DT / wall,
-        "ms_per_step": 1e3 * wall / steps, "physics_ms": 1e3 * t_physics / steps,
-        "autopilot_ms": 1e3 * t_pilot / steps, "race_ms": 1e3 * t_race / steps,
+        "ms_per_step": 1e3 * wall / steps, "physics_ms": 1e3 * parts["physics"] / steps,
+        "autopilot_ms": 1e3 * parts["autopilot"] / steps,
+        "race_ms": 1e3 * parts["race"] / steps, "sim_ms": 1e3 * own / steps,
     }  # fmt: skip
 
 
@@ -98,7 +112,8 @@ def main(argv=None) -> int:
             f"(target ≥ {TARGET_RATIO:.0f}×: {'met' if r['target_met'] else 'NOT met'})"
         )
         print(f"per step {r['ms_per_step']:.3f} ms: physics {r['physics_ms']:.3f}, autopilot "
-              f"{r['autopilot_ms']:.3f}, race {r['race_ms']:.3f}")  # fmt: skip
+              f"{r['autopilot_ms']:.3f}, race {r['race_ms']:.3f}, simulation "
+              f"{r['sim_ms']:.3f}")  # fmt: skip
         print(f"baseline: a small numpy operation costs {r['numpy_op_us']:.2f} µs here, so a "
               f"step costs as much as {r['numpy_ops_per_step']:.0f} of them")  # fmt: skip
     return 0 if r["completed"] else 1
