@@ -296,12 +296,7 @@ class Race:
                 best[i] = t
                 changed = True
         rec.best_splits = best
-        if not (changed and self.store):
-            return None
-        try:
-            return self.store.save(rec)
-        except OSError as e:  # a store that still raises: the same one line
-            return f"best times not saved: {e}"
+        return self.store.save(rec) if changed and self.store else None
 
 
 def _diff(t: float, splits: list[float], i: int) -> float | None:
