@@ -194,6 +194,14 @@ class App:
         self.release_mods()
         self.frames(1)
 
+    def keys(self, *names) -> None:
+        """Tap these keys one after another, all within the next frame (as a fast typist or
+        a held auto-repeat does)."""
+        for name in names:
+            self.down(name)
+            self.up(name)
+        self.frames(1)
+
     def type(self, text: str) -> None:
         """Type text into the focused field: every key of it reaches the next frame, in order
         (characters without a key of their own arrive as the text of an unknown key)."""
@@ -656,9 +664,9 @@ def choose(app: App, label: str) -> None:
     d = app.ui.dialog
     labels = [item for item, _ in d.items]
     target = next(k for k, item in enumerate(labels) if item.startswith(label))
-    while d.selected != target:
-        app.tap("down" if d.selected < target else "up")
-    app.tap("return")
+    arrow = "down" if d.selected < target else "up"
+    app.keys(*[arrow] * abs(target - d.selected), "return")
+    app.frames(1)
 
 
 def test_ctrl_s_saves_a_user_file_in_place_atomically_keeping_a_backup(sprint):
@@ -683,8 +691,8 @@ def test_ctrl_s_saves_a_user_file_in_place_atomically_keeping_a_backup(sprint):
 
 
 def clear_name_field(app: App) -> None:
-    for _ in range(len(app.ui.dialog.text)):
-        app.tap("backspace")
+    app.keys(*["backspace"] * len(app.ui.dialog.text))
+    assert app.ui.dialog.text == ""
 
 
 def test_ctrl_s_on_a_shipped_track_asks_a_name_and_saves_the_users_copy(default):
@@ -730,8 +738,7 @@ def test_saving_as_an_existing_name_asks_before_overwriting(default):
     default.select(default.pickable(kinds=(JOINT,))[0])
     default.hold("d", 6)
     default.tap("f5")
-    for _ in range(len(default.ui.dialog.text)):
-        default.tap("backspace")
+    clear_name_field(default)
     default.type("taken")
     default.tap("return")
     assert "exists: overwrite it?" in menu(default)[0]
