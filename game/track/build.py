@@ -204,14 +204,17 @@ class TrackGeometry:
     def _check_rules(self, swept: set[int]) -> None:
         """The geometry rules on every segment swept in this rebuild (the others did not
         change), with arc lengths measured from the start as the track now stands."""
-        lengths = np.array([g.samples.length for g in self.segments])
-        starts = np.concatenate(([0.0], np.cumsum(lengths)[:-1]))
-        for k in sorted(swept):
-            g = self.segments[k]
-            problem = rules.segment_problem(k, float(starts[k]), g.samples, g.up, g.right,
-                                            g.rings)  # fmt: skip
-            if problem:
-                raise TrackError(problem)
+        if not swept:
+            return
+        ks = sorted(swept)
+        parts = [(g.samples, g.up, g.right, g.rings) for g in (self.segments[k] for k in ks)]
+        bad = rules.first_broken(parts)
+        if bad is None:
+            return
+        k = ks[bad]
+        s0 = float(sum(g.samples.length for g in self.segments[:k]))
+        problem = rules.segment_problem(k, s0, *parts[bad])
+        raise TrackError(problem or f"segments[{k}]: breaks a geometry rule")
 
     def _joint_pair(self, j: int) -> tuple[int, int] | None:
         """(segment before, segment after) joint j, or None at an open end."""

@@ -90,3 +90,32 @@ def segment_problem(k: int, s0: float, samples, up, right, rings) -> str | None:
             or turn_problem(where, s, samples.position, up, right)
             or spacing_problem(where, s, samples.position)
             or fold_problem(k, s0, rings, samples.tangent, samples.s))  # fmt: skip
+
+
+def first_broken(parts) -> int | None:
+    """Index into `parts` of the first segment that breaks a rule, or None; the same tests as
+    segment_problem, on all the segments at once (one numpy pass instead of one per segment,
+    which matters for tracks of thousands of short segments).
+
+    parts: (samples, up, right, rings) per segment.
+    """
+    counts = np.array([len(p[0].t) for p in parts])
+    ends = np.cumsum(counts)
+    pos = np.concatenate([p[0].position for p in parts])
+    tangent = np.concatenate([p[0].tangent for p in parts])
+    up = np.concatenate([p[1] for p in parts])
+    right = np.concatenate([p[2] for p in parts])
+    rings = np.concatenate([p[3] for p in parts])
+    bad_sample = ~np.isfinite(rings).all(axis=(1, 2))
+    seg_of_sample = np.repeat(np.arange(len(parts)), counts)
+    inside = np.ones(len(pos) - 1, dtype=bool)  # intervals within one segment
+    inside[ends[:-1] - 1] = False
+    ru, rr = turn_rates(pos, up, right)
+    gaps = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+    step = rings[1:] - rings[:-1]
+    ahead = np.einsum("ijk,ik->ij", step, tangent[1:] + tangent[:-1])
+    bad_interval = inside & ((np.maximum(ru, rr) > MAX_TURN_DEG_PER_M) | (gaps > MAX_SPACING)
+                             | (ahead <= 0.0).any(axis=1))  # fmt: skip
+    first = [seg_of_sample[i] for i in (np.flatnonzero(bad_sample)[:1].tolist()
+                                        + np.flatnonzero(bad_interval)[:1].tolist())]  # fmt: skip
+    return int(min(first)) if first else None
