@@ -20,6 +20,7 @@ import numpy as np
 from . import mat
 from .camera import Camera
 from .car_model import CarRenderer
+from .chunk_table import ChunkTable
 from .frame import FrameUniforms, fog_far
 from .gates import GateRenderer
 from .gl import GL
@@ -30,7 +31,6 @@ from .scene import Environment, Gate, Hud
 from .scenery import SceneryRenderer
 from .sky import SkyRenderer
 from .textures import Textures
-from .chunk_table import ChunkTable
 from .track_renderer import TrackRenderer
 from .world import World, place_world
 

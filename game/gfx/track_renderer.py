@@ -15,8 +15,8 @@ import numpy as np
 
 from . import mat
 from .buffers import GpuMesh
-from .gl import GL
 from .chunk_table import ChunkTable
+from .gl import GL
 from .shaders import Program
 from .supports import pillar_mesh, pillar_sites
 from .textures import CHECKER_LENGTH
