@@ -3,12 +3,14 @@
 Runs the real game window offscreen in the editor on the default track and drives it with
 injected pygame events, as a user would:
 
-- frame time while dragging a handle of a turn, one mouse motion per frame (every frame is
-  timed up to a glFinish), against the frame time of the same view with nothing happening;
+- frame time while dragging a handle of a turn round a small circle, one mouse motion per
+  frame (every frame is timed up to a glFinish), against the frame time of the same view
+  with nothing happening;
 - latency from the moment the drag event is handled to the rebuilt mesh on the GPU (after
   the renderer's upload and a glFinish), against a full TrackGeometry build of the track;
-- undo and redo of every kind of command: `session.undo()` / `redo()` plus the rebuild and
-  upload they trigger (up to a glFinish), against the same full build.
+- undo and redo of every kind of command: the track document's `undo()` / `redo()` (which
+  rebuild the geometry they touch) plus the entity and GPU update they trigger (up to a
+  glFinish), against the same full build.
 
 Prints one table with the targets (frame p99 <= 25 ms, drag -> GPU p99 <= 4 ms, undo / redo
 <= 5 ms) and the ratios to the baselines measured in the same run; exit code 0 when every
@@ -37,6 +39,7 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 TARGET_FRAME_P99, TARGET_DRAG_P99, TARGET_UNDO = 25.0, 4.0, 5.0
 DT = 1.0 / 60.0
 TURN_VIEW_DISTANCE = 150.0  # metres from the turn being reshaped
+LAP_FRAMES = 60  # frames per lap of the circle the dragged handle follows
 
 
 def pct(values, q: float) -> float:
@@ -50,19 +53,25 @@ class Bench:
 
         from gforce import resources
         from gforce.app import Game
-        from gforce.session import Session
+        from gforce.document import TrackDocument
+        from gforce.events import EditRefused, EventBus
+        from gforce.state import Mode, Status
 
         self.pg, self.GL = pygame, GL
-        self.game = Game(Session.open(resources.default_track()), "edit", size, offscreen=True)
+        document = TrackDocument.open(resources.default_track(), EventBus(), Status())
+        self.game = Game(document, Mode.EDITOR, size, offscreen=True)
+        self.stats = self.game.res.stats
         self.regen = self.game.systems["regen"]
         self.regen.finish_gpu = True
+        self.refusals: list = []
+        self.game.res.bus.subscribe(EditRefused, self.refusals.append)
         self.frame_ms: list[float] = []
         for _ in range(10):
             self.frame()
 
     @property
-    def session(self):
-        return self.game.ctx.session
+    def document(self):
+        return self.game.res.document
 
     def frame(self) -> float:
         t0 = time.perf_counter()
@@ -76,29 +85,29 @@ class Bench:
         self.pg.event.post(self.pg.event.Event(kind, **attrs))
 
     def screen(self, i: int) -> np.ndarray:
-        px, _ = self.game.ctx.camera.project(np.array([self.session.track.points[i].pos]))
+        px, _ = self.game.res.view.camera.project(np.array([self.document.track.points[i].pos]))
         return px[0]
 
     def look_at_a_turn(self) -> int:
         """Zoom in on the track's sharpest turn, as a user about to reshape it would, and
         return the handle of that turn drawn nearest to the camera."""
-        track, geom = self.session.track, self.session.geometry
+        track, geom = self.document.track, self.document.geometry
         turns = []
         for g in geom.segments:
             t = g.samples.tangent
             turns.append(float(np.dot(t[0], t[-1])))
         k = int(np.argmin(turns))
         seg = track.segments[k]
-        orbit = self.game.ctx.orbit
+        orbit = self.game.res.view.orbit
         orbit.target = np.mean([track.points[i].pos for i in seg], axis=0)
         orbit.distance = TURN_VIEW_DISTANCE
         for _ in range(3):
             self.frame()
-        eye = self.game.ctx.camera.eye
+        eye = self.game.res.view.camera.eye
         return min(seg[1:-1], key=lambda i: np.linalg.norm(np.subtract(track.points[i].pos, eye)))
 
     def joint_of(self, handle: int) -> int:
-        seg = next(s for s in self.session.track.segments if handle in s[1:-1])
+        seg = next(s for s in self.document.track.segments if handle in s[1:-1])
         return seg[0] if seg.index(handle) == 1 else seg[-1]
 
     # --- measurements -----------------------------------------------------------------------
@@ -113,22 +122,25 @@ class Bench:
         self.frame()
         self.post(pg.MOUSEBUTTONDOWN, pos=pos, button=1, touch=False)
         self.frame()
-        assert self.game.ctx.tool.selected == i, "the drag did not pick the handle"
-        del self.regen.latency_ms[:]
+        assert self.game.res.tool.selected == i, "the drag did not pick the handle"
+        del self.stats.latency_ms[:]
         out = []
         last = pos
-        refusals = self.session.refusals
-        track = self.session.track
+        refusals = len(self.refusals)
+        track = self.document.track
         p0 = np.array(track.points[i].pos)
         away = p0 - np.array(track.points[self.joint_of(i)].pos)  # along the arm, off the joint
         away[1] = 0.0
         away /= np.linalg.norm(away)
         side = np.array([-away[2], 0.0, away[0]])
-        camera = self.game.ctx.camera
+        camera = self.game.res.view.camera
         px_per_m = float(np.linalg.norm(camera.project((p0 + side)[None])[0][0] - start))
-        radius = 2.0 * frames / (1.5 * np.pi) / px_per_m  # about 2 px a frame
-        for f in range(1, frames + 1):  # most of a circle beside the handle: the turn tightens
-            a = 1.5 * np.pi * f / frames  # and opens, the handle never pulled past its joint
+        # Round and round a circle beside the handle, one lap a second at about 2 px a frame:
+        # the turn tightens and opens, the handle is never pulled past its joint, and the
+        # circle stays small enough for every state to build however long the drag lasts.
+        radius = 2.0 * LAP_FRAMES / (2.0 * np.pi) / px_per_m
+        for f in range(1, frames + 1):
+            a = 2.0 * np.pi * f / LAP_FRAMES
             q = p0 + radius * (side * np.sin(a) + away * (1.0 - np.cos(a)))
             px = camera.project(q[None])[0][0]
             p = (int(round(px[0])), int(round(px[1])))
@@ -138,9 +150,10 @@ class Bench:
             out.append(self.frame())
         self.post(pg.MOUSEBUTTONUP, pos=last, button=1, touch=False)
         self.frame()
-        assert self.session.stack.index >= 1, self.session.status.current()
-        assert self.session.refusals == refusals, self.session.status.current()
-        return out, list(self.regen.latency_ms)
+        assert self.document.stack.index >= 1, self.document.status.current()
+        refused = [ev.reason for ev in self.refusals[refusals:]]
+        assert not refused, f"the drag was refused: {refused[0] if refused else ''}"
+        return out, list(self.stats.latency_ms)
 
     def settle(self) -> float:
         """The rebuild (and upload) of whatever changed, as the next frame would run it."""
@@ -152,22 +165,22 @@ class Bench:
     def undo_redo(self, name: str, make, repeats: int) -> tuple[list[float], list[float]]:
         """Apply the command once, then time undo + rebuild and redo + rebuild, `repeats`
         times each."""
-        session = self.session
-        cmd = make(session.track)
-        assert session.apply(cmd), f"{name}: {session.status.current()}"
-        session.end_gesture()
+        doc = self.document
+        cmd = make(doc.track)
+        assert doc.apply(cmd), f"{name}: {doc.status.current()}"
+        doc.end_gesture()
         self.settle()
         undo, redo = [], []
         for _ in range(repeats):
             t0 = time.perf_counter()
-            session.undo()
+            doc.undo()
             self.settle()
             undo.append((time.perf_counter() - t0) * 1e3)
             t0 = time.perf_counter()
-            session.redo()
+            doc.redo()
             self.settle()
             redo.append((time.perf_counter() - t0) * 1e3)
-        session.undo()
+        doc.undo()
         self.settle()
         return undo, redo
 
@@ -241,7 +254,7 @@ def run(size, frames: int, repeats: int) -> int:
     from gforce.track.build import TrackGeometry
 
     bench = Bench(size)
-    track = bench.session.track
+    track = bench.document.track
     shape = f"{len(track.points)} points, {len(track.segments)} segments"
     full = []
     for _ in range(7):
@@ -253,14 +266,14 @@ def run(size, frames: int, repeats: int) -> int:
     handle = bench.look_at_a_turn()
     idle = bench.idle(frames)
     drag_frames, latency = bench.drag(handle, frames)
-    bench.session.undo()
+    bench.document.undo()
     bench.settle()
 
     rows = []
     made, append = commands(track)
     for name, make in made:
         rows.append((name, *bench.undo_redo(name, make, repeats)))
-    bench.session.apply(ToggleClosed())  # an open track for a new segment at its end
+    bench.document.apply(ToggleClosed())  # an open track for a new segment at its end
     bench.settle()
     rows.append(("add a segment", *bench.undo_redo("add a segment", append, repeats)))
 
