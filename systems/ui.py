@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 
 import esper
 
+from gforce.gfx.menu_layout import menu_layout
 from gforce.intents import Key, PointerDown, PointerMove, Quit, Resize
 
 Callback = Callable[[], None] | None
-MENU_HALF_WIDTH = 320  # pixels at 720 px height: clicks further aside miss the menu
 
 
 @dataclass
@@ -42,17 +42,8 @@ class Dialog:
         return 0 if self.selected == -1 else self.selected + offset
 
     def row_at(self, pos, size) -> int | None:
-        """The row drawn under the pointer (the layout of game.gfx.hud's menu panel: rows 50
-        px apart from 100 px below the panel's top, at 720 px of window height)."""
-        w, h = size
-        k = max(0.5, h / 720.0)
-        n = len(self.rows())
-        top = h / 2 - (112 + 50 * n) * k / 2
-        if abs(pos[0] - w / 2) > MENU_HALF_WIDTH * k:
-            return None
-        row = round((pos[1] - top - 100 * k) / (50 * k))
-        inside = abs(pos[1] - (top + (100 + 50 * row) * k)) <= 20 * k
-        return row if 0 <= row < n and inside else None
+        """The row drawn under the pointer (the HUD's menu layout, shared with its drawing)."""
+        return menu_layout(size, len(self.rows())).row_at(pos)
 
     def _pointer(self, intent, ui, size) -> None:
         row = self.row_at(intent.pos, size)
