@@ -10,7 +10,7 @@ sprint's car stands on its finish line instead of rolling off the end of the roa
 from __future__ import annotations
 
 from gforce.physics.autopilot import Autopilot
-from gforce.physics.car import CarParams, CarState, Controls, new_car, place, step
+from gforce.physics.car import CarParams, CarState, Controls, Event, new_car, place, step
 from gforce.physics.world import World
 from gforce.race import (
     COUNTDOWN,
@@ -81,7 +81,7 @@ class RaceSim:
         if laps is not None and laps < 1:
             raise ValueError(f"laps must be at least 1 (or None), got {laps}")
         self.geom = geom
-        self.laps = laps
+        self.target_laps = laps
         self.countdown = float(countdown)
         self.autopilot = autopilot
         self.boost = boost
@@ -131,6 +131,12 @@ class RaceSim:
         return self._resets
 
     @property
+    def car_events(self) -> list[Event]:
+        """What the car met in the last step (walls, leaving the road, landings, falls...):
+        for sounds and effects; empty when the car did not move."""
+        return self._car_events
+
+    @property
     def records_error(self) -> str | None:
         """The last message of a failed records save, or None."""
         return self._records_error
@@ -139,13 +145,13 @@ class RaceSim:
     def restart(self) -> None:
         """A new race on the same track: the car back on the start line, the countdown again,
         the best times kept."""
-        self._race = Race(self.geom, laps=self.laps, countdown=self.countdown, store=self.store,
-                          line=self._world.line)  # fmt: skip
+        self._race = Race(self.geom, laps=self.target_laps, countdown=self.countdown,
+                          store=self.store, line=self._world.line)  # fmt: skip
         self._car = new_car(self._world, 0.0, self.params)
         self._previous = self._car.copy()
         self._steps = self._falls = self._resets = 0
         self._records_error: str | None = None
-        self.last_car_events: list = []  # the physics events of the last step (walls, landings)
+        self._car_events: list[Event] = []
 
     def rebuild_world(self, store: RecordStore | None = None) -> None:
         """After the geometry was re-meshed in place (an edit): the world's chunk index and
@@ -161,12 +167,12 @@ class RaceSim:
         """Advance one fixed step of DT seconds; returns what the race announced."""
         car = self._car
         self._previous = car.copy()
-        car_events = []
+        car_events: list[Event] = []
         if self._race.running:  # the car waits for the start signal, and stops at the finish
             car_events = step(car, self._controls_for(controls), self._world, DT)
             self._steps += 1
             self._falls += sum(1 for e in car_events if e.kind == "fall")
-        self.last_car_events = car_events
+        self._car_events = car_events
         events = self._race.update(car, car_events, DT)
         for ev in events:
             if isinstance(ev, CarReset):

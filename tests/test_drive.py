@@ -171,9 +171,9 @@ def autopilot_run(geom: TrackGeometry, boost: bool) -> dict:
     limit = default_time_limit(geom.length, 1) / DT
     while not sim.finished and sim.steps < limit:
         sim.step()
-        for e in sim.last_car_events:
+        for e in sim.car_events:
             seen[e.kind] = seen.get(e.kind, 0) + 1
-    if not geom.closed and seen.get("leave") == 1 and sim.last_car_events == [Event("leave")]:
+    if not geom.closed and seen.get("leave") == 1 and sim.car_events == [Event("leave")]:
         del seen["leave"]  # the sprint's finish is its open end: the last step crosses it
     for k in ("overheat", "cooled"):
         seen.pop(k, None)
