@@ -180,6 +180,7 @@ class TrackGeometry:
         plans = {}
         for k in todo:
             plan = plans[k] = plan_segment(ctrls[k], f"segments[{k}]")
+            plan.chord = chords[k]
             tally.check_segment(k, plan.length)
             lengths[k], counts[k] = plan.length, plan.intervals
         tally.check_totals()
@@ -188,7 +189,7 @@ class TrackGeometry:
     def _evaluate(self, plan: SegmentPlan) -> SegmentGeometry:
         samples = evaluate_plan(plan)
         return SegmentGeometry(samples, samples.tangent[0].copy(), samples.tangent[-1].copy(),
-                               key=plan.ctrl.tobytes(), chord=budget.segment_chord(plan.ctrl),
+                               key=plan.ctrl.tobytes(), chord=plan.chord,
                                intervals=plan.intervals)  # fmt: skip
 
     def _own(self, k: int) -> SegmentGeometry:

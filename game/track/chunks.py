@@ -79,17 +79,23 @@ _STRIP_KIND = np.repeat(EDGE_KIND, 2)
 def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarray) -> list[Chunk]:
     """Cut one segment's swept rings (n, RING, 3) into chunks about one width long."""
     n = len(rings)
+    triangles = SegmentTriangles(rings)
     # Chunk coordinate: arc length measured in track widths; one chunk per unit, rounded.
     w_mid = 0.5 * (width[1:] + width[:-1])
     c = np.concatenate(([0.0], np.cumsum(np.diff(s) / w_mid)))
     count = max(1, int(round(c[-1])))
+    if count == 1:  # a short segment (tracks of many short segments): one box, no cutting
+        flat = rings.reshape(-1, 3)
+        lo, hi = flat.min(axis=0), flat.max(axis=0)
+        return [Chunk(segment=segment, first_ring=0, last_ring=n - 1, tri_start=0,
+                      tri_count=(n - 1) * TRIS_PER_INTERVAL, center=0.5 * (lo + hi),
+                      radius=float(0.5 * np.sqrt(((hi - lo) ** 2).sum())), s0=float(s[0]),
+                      s1=float(s[-1]), triangles=triangles)]  # fmt: skip
     mid = 0.5 * (c[1:] + c[:-1])
     chunk_of_interval = np.minimum((mid * (count / max(c[-1], 1e-12))).astype(int), count - 1)
     bounds = np.flatnonzero(np.diff(chunk_of_interval)) + 1
     starts = np.concatenate(([0], bounds))
     ends = np.concatenate((bounds, [n - 1]))
-
-    triangles = SegmentTriangles(rings)
 
     # Bounding spheres from each chunk's box (rings i0..i1 inclusive): they hold every vertex.
     ring_lo, ring_hi = rings.min(axis=1), rings.max(axis=1)

@@ -45,6 +45,7 @@ class SegmentPlan:
     t_fine: np.ndarray
     s_fine: np.ndarray
     length: float
+    chord: float = 0.0  # first to last control point, set by the budget's check
 
     @property
     def intervals(self) -> int:
@@ -68,7 +69,8 @@ def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
 def plan_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentPlan:
     """The measuring pass: length and sample parameters from the fine grid only."""
     pos = ctrl[:, :3]
-    polygon = float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum())
+    legs = pos[1:] - pos[:-1]
+    polygon = float(np.sqrt(np.einsum("ij,ij->i", legs, legs)).sum())
     if polygon <= 1e-9:
         raise TrackError(f"{where}: zero length (all its points coincide)")
     order = len(ctrl)
@@ -82,15 +84,16 @@ def plan_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentPlan:
 
     # Arc length on the fine grid (trapezoid rule).
     dt = t_f[1] - t_f[0]
-    s_f = np.concatenate(([0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * dt)))
+    s_f = np.zeros(len(t_f))
+    np.cumsum((speed[1:] + speed[:-1]) * (0.5 * dt), out=s_f[1:])
     length = float(s_f[-1])
 
     # Turning of the frame per metre: curvature plus roll rate.
-    d2p = (b2 @ pos) if order > 2 else np.zeros_like(dp)
     safe = np.maximum(speed, CUSP_SPEED * polygon)
-    curv = norm(cross(dp, d2p)) / safe**3
-    roll_rate = np.abs(np.radians(d1[:, 3])) / safe
-    density = np.maximum(1.0 / MAX_SPACING, (curv + roll_rate) / TURN_STEP)
+    turning = np.abs(np.radians(d1[:, 3])) / safe  # roll rate
+    if order > 2:  # a straight segment has no curvature
+        turning += norm(cross(dp, b2 @ pos)) / safe**3
+    density = np.maximum(1.0 / MAX_SPACING, turning / TURN_STEP)
     density = np.minimum(density, 1.0 / MIN_SPACING)
     phi = np.concatenate(([0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(s_f))))
     n_int = max(1, int(np.ceil(phi[-1])))
@@ -100,7 +103,11 @@ def plan_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentPlan:
 
     # Snap to the parameter lattice (1/8192 of the segment): exact curve points from a cached
     # basis. A very long segment with a tight spot could snap two samples together: drop those.
-    index = np.unique(np.rint(t * LATTICE).astype(np.intp))
+    index = np.rint(t * LATTICE).astype(np.intp)  # t increases: duplicates are neighbours
+    keep = np.empty(len(index), dtype=bool)
+    keep[0] = True
+    np.greater(index[1:], index[:-1], out=keep[1:])
+    index = index[keep]
     return SegmentPlan(ctrl, where, polygon, index, t_f, s_f, length)
 
 
