@@ -3,8 +3,9 @@
 The autopilot races the track headless through the race simulation, as `gforce drive` and the
 game do, and the time of every step is split into physics, autopilot, race rules and the
 simulation's own bookkeeping. Prints simulated seconds per wall second (the ratio to real
-time; target ≥ 30×, i.e. ≤ 0.28 ms per 120 Hz step) against a baseline measured in the same run: the cost of one small numpy operation on this machine, so the step's cost
-can also be read as "so many numpy calls".
+time; target ≥ 30×, i.e. ≤ 0.28 ms per 120 Hz step) against a baseline measured in the same
+run: the cost of one small numpy operation on this machine, so the step's cost can also be
+read as "so many numpy calls".
 """
 
 from __future__ import annotations
