@@ -22,9 +22,6 @@ from typing import Any
 
 from .events import EventBus, ModeChanged
 
-PHYSICS_HZ = 120
-DT = 1.0 / PHYSICS_HZ
-
 
 class Mode(enum.Enum):
     RACE = "race"

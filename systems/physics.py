@@ -12,9 +12,9 @@ import esper
 from gforce.components.car import Car
 from gforce.intents import Key
 from gforce.physics.car import Controls
-from gforce.state import DT, Mode
+from gforce.sim import FixedSteps
+from gforce.state import Mode
 
-MAX_STEPS_PER_FRAME = 24  # after a stall, drop time rather than spiral
 STEER_KEYS = ({"d", "right"}, {"a", "left"})
 BOOST_KEYS = {"left shift", "right shift"}
 
@@ -58,23 +58,18 @@ class PhysicsSystem(esper.Processor):
 
     def __init__(self, ui, clock, race_state, bus):
         self.ui, self.clock, self.race, self.bus = ui, clock, race_state, bus
-        self.accumulator = 0.0
+        self.steps = FixedSteps()  # the same accumulator as every RaceSim driver
 
     def process(self) -> None:
         sim = self.race.sim
         if self.ui.mode is not Mode.RACE or self.ui.modal or sim is None:
             return
-        self.accumulator += self.clock.dt
-        steps = 0
+        n = self.steps.take(self.clock.dt)
         for _, car in esper.get_component(Car):
-            while self.accumulator >= DT and steps < MAX_STEPS_PER_FRAME:
+            for _ in range(n):
                 events = sim.step(car.controls)
                 car.controls.reset = False
                 car.state, car.previous = sim.car, sim.previous
                 for event in events:
                     self.bus.send(event)
-                self.accumulator -= DT
-                steps += 1
-        if steps == MAX_STEPS_PER_FRAME:
-            self.accumulator = 0.0
-        self.clock.alpha = min(1.0, self.accumulator / DT)
+        self.clock.alpha = self.steps.alpha

@@ -149,7 +149,7 @@ class RaceSystem(esper.Processor):
         if isinstance(ev, (LapCompleted, SprintFinished)) and race is not None and race.laps:
             stats.laps.append({"time": ev.time, "splits": list(race.laps[-1].splits)})
         if isinstance(ev, RecordsNotSaved):  # said once a race: the race goes on regardless
-            self.document.status.show(f"best times not saved: {ev.message}", 8.0)
+            self.document.status.show(ev.message, 8.0)
             return
         sub = _diffs(ev)
         if isinstance(ev, Go):
