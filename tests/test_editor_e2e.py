@@ -988,7 +988,7 @@ def test_esc_opens_the_pause_menu_and_its_items_work(default):
 
 
 # --- a whole session ------------------------------------------------------------------------
-@APPEND_REFUSED
+@APPEND_REFUSED  # and then CLOSING_REFUSED: its L closes a long gap too
 def test_a_scripted_session_gives_the_saved_file_it_should(app):
     """Open a user's copy of the sprint, reshape a turn, add a segment from the end, close the
     loop, undo and redo, save, race, come back: the file on disk is the track built."""
