@@ -271,7 +271,7 @@ def test_incremental_rebuild_equals_a_fresh_build(tr, data):
     assert np.allclose(geom.mesh().positions, fresh.mesh().positions, atol=1e-4)
 
 
-# --- SPEC §3 on random tracks ----------------------------------------------------------------
+# --- geometry promises on random tracks ------------------------------------------------------
 @given(open_tracks())
 @SETTINGS
 def test_random_open_tracks_keep_the_geometry_promises(tr):

@@ -1,4 +1,4 @@
-"""validate(): every rule of SPEC §2 for a track in memory, one line naming the place."""
+"""validate(): every rule of the file format for a track in memory, one line naming the place."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Hypothesis strategies for random valid tracks: any order 2–16, open or closed, flat or steep,
-rolled. G1 holds by construction; curves are wide enough that SPEC §3 can hold."""
+rolled. G1 holds by construction; curves are wide enough that the geometry promises can hold."""
 
 from __future__ import annotations
 

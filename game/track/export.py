@@ -1,4 +1,4 @@
-"""Track exports for other tools and game engines (SPEC §4): `.obj`, `.glb` and the centre line.
+"""Track exports for other tools and game engines: `.obj`, `.glb` and the centre line.
 
 The mesh files carry positions, outward normals and uv, where u runs across each face of the
 cross-section and v is the arc length divided by a texture tile length: 10 m on an open track;
@@ -59,7 +59,7 @@ def export_arrays(geom: TrackGeometry) -> dict[str, np.ndarray]:
       uv (V, 2) float32: u across the face 0..1, v = arc length / texture_tile (as in the
       .obj/.glb exports);  material (V,) uint8: 0 road, 1 wall, 2 underside, 3 end cap;
       indices (F, 3) uint32.
-    Centre line, one sample per row in driving order (as the `.json` export, SPEC §4):
+    Centre line, one sample per row in driving order (as the `.json` export):
       s (n,) arc length in metres; position, tangent, up, right (n, 3), the last three unit
       with right = tangent × up; roll (n,) degrees; width (n,) metres; segment (n,) int64.
     Scalars as 0-d arrays: closed (bool), length (metres), texture_tile (metres).
@@ -176,7 +176,7 @@ def glb_bytes(arrays: dict[str, np.ndarray]) -> bytes:
 
 # --- .json (centre line) -------------------------------------------------------------------------
 def centerline_document(cl: Centerline) -> dict:
-    """The `gforce-centerline` version 1 document (SPEC §4)."""
+    """The `gforce-centerline` version 1 document."""
     doc = {"format": "gforce-centerline", "version": 1, "closed": bool(cl.closed),
            "length": float(cl.length)}  # fmt: skip
     doc.update({k: v.tolist() for k, v in _centerline_fields(cl).items()})

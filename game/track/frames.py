@@ -1,4 +1,4 @@
-"""Frames along the centre line (SPEC §1, §3.1–3.4).
+"""Frames along the centre line (docs/track-format.md: frames).
 
 Every sample gets a base frame (right vector R_b; up U_b = R_b × T) before roll:
 - where the slope is at most 45° the base frame is *level*: R_b = ±normalize(T × y). The sign

@@ -1,4 +1,4 @@
-"""The cross-section and its sweep along the samples into a solid, outward-wound mesh (SPEC §3.6).
+"""The cross-section and its sweep along the samples into a solid, outward-wound mesh.
 
 The profile is a closed polygon in the frame's (right, up) plane: the road surface, a wall on
 each side (inner face, top, outer face) and the underside. Road vertices sit on the edges of the
