@@ -51,6 +51,7 @@ class Drag:
     gesture: int = field(default_factory=lambda: next(_gesture_ids))
     macro: bool = False  # an E-insert: the insert and the drag are one undo step
     new_segment: bool = False  # dragging the end of a segment just added: reshape it
+    source: int | None = None  # an E-insert: the point it inserts after
 
 
 Action = ApplyCommand | BeginMacro | EndMacro | EndGesture | Undo | Redo  # what the tool sends
@@ -209,8 +210,10 @@ class EditorTool:
             cmd = AppendSegment(tuple(target), order=4)
         else:
             cmd = InsertPoint(d.index, tuple(target))
-        self.drag = Drag("point", index=None, grab=np.zeros(3), macro=True)
-        return [BeginMacro("insert point"), ApplyCommand(cmd)]
+        begin = [] if d.macro else [BeginMacro("insert point")]  # a retry: the step is open
+        self.drag = Drag("point", index=None, grab=np.zeros(3), macro=True, source=d.index,
+                         start=d.start, gesture=d.gesture)  # fmt: skip
+        return [*begin, ApplyCommand(cmd)]
 
     def _move_point(self, d: Drag, ev: PointerMove, camera) -> list[Action]:
         vertical = d.vertical or ev.shift
@@ -258,7 +261,8 @@ class EditorTool:
         if d is None:
             return []
         if d.kind == "insert" and insert:  # E+click: a point halfway, or a straight on
-            return [ApplyCommand(insert_after(self.track, d.index))]
+            out = [ApplyCommand(insert_after(self.track, d.index))]
+            return out + [EndGesture()] if d.macro else out  # a refused E-drag's step closes
         out = [EndGesture()]
         if d.macro:
             out.append(EndMacro())
@@ -271,9 +275,15 @@ class EditorTool:
         return self.pointer_up(PointerUp(0, (0.0, 0.0)), insert=False)
 
     def cancel_drag(self) -> None:
-        """The edit under way was refused: let go of the point (the button is still down)."""
-        if self.dragging_point:
-            self.drag = Drag("none", macro=self.drag.macro)
+        """The edit under way was refused: let go of the point (the button is still down).
+        An E-insert that could not be made yet (the cursor is still too close for the new
+        piece of road to build) tries again on the next move, in the same undo step."""
+        d = self.drag
+        if d is not None and d.macro and d.index is None and d.source is not None:
+            self.drag = Drag("insert", index=d.source, start=d.start, macro=True,
+                             gesture=d.gesture)  # fmt: skip
+        elif self.dragging_point:
+            self.drag = Drag("none", macro=d.macro)
 
     def wheel(self, ev: Wheel) -> None:
         self.orbit.zoom(ev.steps)

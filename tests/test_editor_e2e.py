@@ -51,10 +51,6 @@ JOINT, HANDLE = PointKind.JOINT, PointKind.HANDLE
 
 
 # Behaviour the new document refuses by mistake (reported; strict: each fails once fixed).
-APPEND_REFUSED = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "an E-drag from the end of an open track adds no segment: the first mouse move makes a "
-    "segment a few metres long that turns faster than 30 deg/m, the document refuses it, and "
-    "the refusal ends the drag (the tool should try again as the cursor moves on)"))
 CLOSING_REFUSED = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "L on the sprint is refused: the long closing segment is sampled 2.05 m apart and the "
     "generator's spacing rule (at most 2 m) refuses its own sampling"))
@@ -575,7 +571,6 @@ def test_e_click_inserts_a_point_halfway(default):
     assert steps_of(default) == 1
 
 
-@APPEND_REFUSED
 def test_e_drag_from_the_last_point_of_an_open_track_adds_a_segment(sprint):
     track = sprint.track
     last = track.segments[-1][-1]
@@ -988,7 +983,7 @@ def test_esc_opens_the_pause_menu_and_its_items_work(default):
 
 
 # --- a whole session ------------------------------------------------------------------------
-@APPEND_REFUSED  # and then CLOSING_REFUSED: its L closes a long gap too
+@CLOSING_REFUSED  # its L closes a long gap
 def test_a_scripted_session_gives_the_saved_file_it_should(app):
     """Open a user's copy of the sprint, reshape a turn, add a segment from the end, close the
     loop, undo and redo, save, race, come back: the file on disk is the track built."""
