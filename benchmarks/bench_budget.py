@@ -83,8 +83,8 @@ def _straights(count, length, roll_end=0.0):
 CASES = {  # name: (track maker, refused?)
     "100 km circuit": (lambda: _circle(15_900.0, 400, roll=5.0), False),
     "96 km of 30 m banked turns": (lambda: _winding(30.0), False),
-    "100 km, fast roll, ~108k samples": (
-        lambda: _circle(15_900.0, 3000, roll_fn=lambda u: 70_000 * np.sin(6 * np.pi * u)), False),
+    "100 km, fast roll, ~90k samples": (
+        lambda: _circle(15_900.0, 3000, roll_fn=lambda u: 27_000 * np.sin(6 * np.pi * u)), False),
     "order-16 helix, 9,999 pts, far": (lambda: _reorder(_circle(
         40.0, 667, centre=(90_000.0, 90_000.0, -90_000.0), climb=8.0, turns=300,
         closed=False), 16), False),

@@ -11,9 +11,11 @@ minutes and gigabytes. The budget is checked in two steps, both before the expen
    the sampler's cheap measuring pass, and the running totals are checked before any curve
    is evaluated at its samples, framed, swept or cut into chunks.
 
-The limits fit every sensible track: a 100 km circuit (the ceiling) sampled at more than twice
-the density of the shipped tracks (about 0.6 samples a metre) fits, and so does any segment up
-to 10 km. Messages name the segment and the figure, one line each.
+The limits fit every sensible track: a 100 km circuit (the ceiling) fits at 1 sample a metre,
+more than one and a half times the density of the shipped tracks (about 0.6 a metre; a road is
+sampled more densely only in turns tighter than about 25 m or where it rolls faster than about
+2° a metre), and so does any segment up to 10 km. Messages name the segment and the figure,
+one line each.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from .sweep import TRIS_PER_INTERVAL
 MAX_LENGTH = 100_000.0  # metres: the longest track, circuit or sprint
 MIN_LENGTH = 4.5  # metres: one car length (the car model is 4.3 m long)
 MAX_SEGMENT_LENGTH = 10_000.0  # metres: the sample lattice keeps spacing under 2 m up to here
-MAX_SAMPLES = 120_000  # centre-line samples of the whole track
+MAX_SAMPLES = 100_000  # centre-line samples of the whole track
 MAX_TRIANGLES = MAX_SAMPLES * TRIS_PER_INTERVAL  # the mesh: one strip of triangles per interval
 
 
