@@ -50,12 +50,6 @@ NAMED = {"[": pygame.K_LEFTBRACKET, "]": pygame.K_RIGHTBRACKET}
 JOINT, HANDLE = PointKind.JOINT, PointKind.HANDLE
 
 
-# Behaviour the new document refuses by mistake (reported; strict: each fails once fixed).
-CLOSING_REFUSED = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "L on the sprint is refused: the long closing segment is sampled 2.05 m apart and the "
-    "generator's spacing rule (at most 2 m) refuses its own sampling"))
-
-
 # --- driving the window ---------------------------------------------------------------------
 def post(kind: int, **attrs) -> None:
     pygame.event.post(pygame.event.Event(kind, **attrs))
@@ -630,7 +624,6 @@ def test_c_toggles_a_checkpoint_on_a_joint_and_refuses_a_handle(default):
     assert steps_of(default) == 2
 
 
-@CLOSING_REFUSED
 def test_l_closes_an_open_track_into_a_circuit_that_builds_and_opens_it_again(sprint):
     track = sprint.track
     before = track.copy()
@@ -983,7 +976,6 @@ def test_esc_opens_the_pause_menu_and_its_items_work(default):
 
 
 # --- a whole session ------------------------------------------------------------------------
-@CLOSING_REFUSED  # its L closes a long gap
 def test_a_scripted_session_gives_the_saved_file_it_should(app):
     """Open a user's copy of the sprint, reshape a turn, add a segment from the end, close the
     loop, undo and redo, save, race, come back: the file on disk is the track built."""

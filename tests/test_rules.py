@@ -3,6 +3,8 @@ accepts, and what it refuses is refused with one line naming the segment and the
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -87,3 +89,19 @@ def test_a_rule_broken_by_a_rebuild_is_refused_and_the_track_still_checks(tmp_pa
         geom.rebuild(set(track.segments_of_point(apex)))
     track.points[apex].width = 8.0
     assert check_track(geom) == [] and check_path(track, tmp_path) == 0
+
+
+def test_closing_a_long_sprint_gives_a_closing_segment_sampled_within_the_spacing_rule():
+    """The closing curve of sprint.trk is 1.4 km with bunched handles: snapping its samples to
+    the parameter lattice used to stretch intervals past 2 m, and L was refused."""
+    from gforce.editor.commands import ToggleClosed
+    from gforce.track.trackfile import load_track
+
+    track = load_track(Path(__file__).resolve().parent.parent / "tracks" / "sprint.trk")
+    geom = TrackGeometry(track)
+    close = ToggleClosed()
+    close.do(track)
+    geom.rebuild(close.dirty(track))
+    cl = geom.centerline()
+    gaps = np.linalg.norm(np.diff(np.vstack((cl.position, cl.position[:1])), axis=0), axis=1)
+    assert geom.closed and gaps.max() <= 2.0

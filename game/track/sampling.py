@@ -93,7 +93,12 @@ def plan_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentPlan:
     turning = np.abs(np.radians(d1[:, 3])) / safe  # roll rate
     if order > 2:  # a straight segment has no curvature
         turning += norm(cross(dp, b2 @ pos)) / safe**3
-    density = np.maximum(1.0 / MAX_SPACING, turning / TURN_STEP)
+    # Samples snap to the parameter lattice afterwards, which can stretch an interval by one
+    # lattice step (speed / LATTICE metres): plan that much closer where the curve is fast.
+    # (A curve so long and uneven that a lattice step is most of 2 m is left to the spacing
+    # rule and the length budget, which say so in their words.)
+    lattice_step = np.minimum(speed / LATTICE, MAX_SPACING / 2)
+    density = np.maximum(1.0 / (MAX_SPACING - lattice_step), turning / TURN_STEP)
     density = np.minimum(density, 1.0 / MIN_SPACING)
     phi = np.concatenate(([0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(s_f))))
     n_int = max(1, int(np.ceil(phi[-1])))
