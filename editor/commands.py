@@ -21,7 +21,15 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from gforce.editor.continuity import MIN_HANDLE, Joints, Pos, Unsmooth, bend_deg, resolve_moves, unit
+from gforce.editor.continuity import (
+    MIN_HANDLE,
+    Joints,
+    Pos,
+    Unsmooth,
+    bend_deg,
+    resolve_moves,
+    unit,
+)
 from gforce.track.model import (
     G1_TOLERANCE_DEG,
     MAX_COORD,
