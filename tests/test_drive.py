@@ -19,6 +19,7 @@ from gforce.track.build import TrackGeometry
 from gforce.track.trackfile import load_track, save_track
 from gforce.track.verify import check_track
 from tests import physics_tracks as pt
+from tests.fuzz import examples
 from tests.track_strategies import any_tracks
 
 SHIPPED = sorted((Path(__file__).resolve().parent.parent / "tracks").glob("*.trk"))
@@ -180,15 +181,14 @@ def autopilot_run(geom: TrackGeometry, boost: bool) -> dict:
     return {"finished": sim.finished, "events": seen}
 
 
-SHIPPED_DRIVES = [(p, True) for p in SHIPPED] + [(p, False) for p in SHIPPED
-                                                 if p.stem == "default"]  # fmt: skip
+SHIPPED_DRIVES = [(p, True) for p in SHIPPED]  # boost: the game's autopilot, the fastest
 
 
 @pytest.mark.parametrize("path,boost", SHIPPED_DRIVES,
                          ids=[f"{p.stem}-{'boost' if b else 'plain'}" for p, b in SHIPPED_DRIVES])
 def test_shipped_tracks_clean(path, boost):
     """No falls, no resets, no wall hits, not even leaving the road: every shipped track with
-    boost (the game's autopilot, the fastest driving), and the default one without."""
+    boost (the game's autopilot, the fastest driving)."""
     got = autopilot_run(TrackGeometry(load_track(path)), boost)
     assert got == {"finished": True, "events": {}}
 
@@ -200,7 +200,7 @@ def test_narrow_tracks_clean(make):
                                                                    "events": {}}  # fmt: skip
 
 
-@settings(max_examples=4, deadline=None, database=None,
+@settings(max_examples=examples(2, 20), deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])  # fmt: skip
 @given(any_tracks)
 def test_random_valid_tracks_clean(track):

@@ -26,6 +26,7 @@ from gforce.editor.continuity import MIN_HANDLE, bend_deg
 from gforce.editor.stack import CommandStack
 from gforce.track.model import MAX_ORDER, Track, TrackPoint
 from gforce.track.validate import validate
+from tests.fuzz import examples
 from tests.track_strategies import any_tracks
 
 
@@ -753,7 +754,8 @@ def random_command(data, track: Track):
     return kind, None
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(60, 250), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.one_of(tracks(), any_tracks), st.data())
 def test_random_edits_keep_the_track_valid_and_undo_exactly(track, data):
     original = track.copy()
@@ -793,7 +795,8 @@ def test_random_edits_keep_the_track_valid_and_undo_exactly(track, data):
     assert track == final
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(40, 150), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.one_of(tracks(), any_tracks), st.data())
 def test_the_quick_check_of_point_edits_agrees_with_validate(track, data):
     """check_points() (every drag frame) accepts exactly what validate() accepts."""
@@ -820,7 +823,8 @@ def test_the_quick_check_of_point_edits_agrees_with_validate(track, data):
     assert quick == valid
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(20, 60), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.one_of(tracks(), any_tracks), st.data())
 def test_rebuilding_what_commands_dirty_gives_the_full_build(track, data):
     """The dirty segments a command (or its undo) reports are all the geometry needs."""

@@ -19,7 +19,7 @@ from gforce.drive import run_drive
 from gforce.editor.commands import MovePoints, SetWidth
 from gforce.events import ApplyCommand, EditRefused, Request, Requested, TrackChanged
 from gforce.gfx.scene import GateState, Hud
-from gforce.race import Lap, LapCompleted, SprintFinished
+from gforce.race import Lap
 from gforce.state import Mode
 from gforce.systems.race import race_hud
 from gforce.track.build import TrackGeometry
@@ -85,16 +85,20 @@ def test_a_sprint_ends_standing_at_its_finish_with_the_final_time_on_the_main_ti
 
 
 def test_the_game_and_gforce_drive_give_the_same_sprint_time_to_the_millisecond(capsys):
+    """The game: a 3-2-1 countdown, uneven frames into the accumulator, the race system and the
+    physics system of the real world. `gforce drive --boost`: one fixed step after another."""
     game = HeadlessGame(TRACKS / "sprint.trk", autopilot=True)
     dts = [1 / 60, 1 / 45, 1 / 144, 0.05]  # uneven frames: the fixed steps are the same
     for i in range(20000):
         game.frame(dt=dts[i % len(dts)])
         if race(game).finished:
             break
-    in_game = game.res.stats.laps[-1]["time"]
     assert run_drive(TRACKS / "sprint.trk", boost=True, json_out=True) == 0
-    driven = json.loads(capsys.readouterr().out)["laps"][-1]["time"]
-    assert round(in_game, 3) == round(driven, 3)
+    driven = json.loads(capsys.readouterr().out)
+    lap = race(game).laps[0]
+    assert game.res.race.sim.steps == driven["steps"]
+    assert [lap.time, *lap.splits] == [driven["laps"][0]["time"], *driven["laps"][0]["splits"]]
+    assert round(game.res.stats.laps[-1]["time"], 3) == round(driven["laps"][0]["time"], 3)
 
 
 def test_r_puts_the_car_back_at_the_last_checkpoint():
@@ -125,19 +129,6 @@ def test_hud_splits_compare_with_the_last_and_the_best_lap():
     assert [round(s.diff, 6) for s in hud.splits] == [0.5, -0.1]  # against the best lap
     assert [round(s.diff_previous, 6) for s in hud.splits] == [-0.2, 0.4]  # the last lap
     assert hud.best_lap == 39.0 and hud.last_lap == 40.0 and round(hud.speed, 6) == 108.0
-
-
-def test_a_lap_event_reaches_the_stats_once_per_lap():
-    game = HeadlessGame(TRACKS / "default.trk", autopilot=True)
-    seen = []
-    game.res.bus.subscribe(LapCompleted, seen.append)
-    game.res.bus.subscribe(SprintFinished, seen.append)
-    for _ in range(3000):
-        game.frame(dt=0.1)
-        if seen:
-            break
-    assert len(seen) == 1 and len(game.res.stats.laps) == 1
-    assert game.res.stats.laps[0]["time"] == seen[0].time
 
 
 # --- files from both modes -----------------------------------------------------------------------

@@ -5,7 +5,6 @@ and the game's autopilot sprint timed exactly as `gforce drive --boost` times it
 
 from __future__ import annotations
 
-import io
 import json
 import random
 from pathlib import Path
@@ -13,7 +12,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gforce.drive import run_drive
 from gforce.physics.car import Controls, place
 from gforce.race import (
     CarReset,
@@ -31,7 +29,6 @@ from gforce.race import (
 from gforce.sim import DT, FINISH_STAND, MAX_STEPS_PER_FRAME, FixedSteps, RaceSim
 from gforce.track.build import TrackGeometry
 from gforce.track.design import from_hermite, from_parametric
-from gforce.track.trackfile import load_track
 
 SPRINT_TRK = Path(__file__).resolve().parent.parent / "tracks" / "sprint.trk"
 ROOM = 20_000  # steps any race here takes at most
@@ -300,21 +297,3 @@ def test_events_keep_their_json_names():
     assert isinstance(cp, GatePassed) and Go().as_dict() == {"kind": "go", "lap": 1}
 
 
-# --- the game and drive agree ---------------------------------------------------------------
-def test_the_games_autopilot_sprint_has_drives_time_to_the_millisecond():
-    """The game: a 3-2-1 countdown and frames of varying length into the accumulator, the
-    autopilot boosting. `gforce drive --boost --json`: no countdown, one step after another."""
-    out, err = io.StringIO(), io.StringIO()
-    assert run_drive(SPRINT_TRK, boost=True, json_out=True, out=out, err=err) == 0
-    drive = json.loads(out.getvalue())
-    sim = RaceSim(TrackGeometry(load_track(SPRINT_TRK)), laps=None, countdown=3.0,
-                  autopilot=True, boost=True)  # fmt: skip
-    clock, rng = FixedSteps(), random.Random(3)
-    while not sim.finished and sim.steps < ROOM:
-        for _ in range(clock.take(rng.uniform(0.004, 0.05))):
-            sim.step()
-    assert sim.finished and sim.steps == drive["steps"]
-    lap = sim.race.laps[0]
-    assert [lap.time] + lap.splits == [drive["laps"][0]["time"]] + drive["laps"][0]["splits"]
-    assert round(lap.time, 3) == round(drive["laps"][0]["time"], 3)
-    assert sim.falls == drive["falls"] == 0 and sim.resets == drive["resets"] == 0
