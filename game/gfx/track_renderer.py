@@ -53,7 +53,6 @@ class TrackRenderer:
         self.program = Program("track")
         self.segments: list[SegmentGpu] = []
         self.pillars = GpuMesh(np.zeros(0, dtype=VERTEX), np.zeros((0, 3), np.uint32))
-        self.centerline = None
         self.length = 0.0
         self.stats = {"chunks": 0, "visible": 0, "draws": 0, "triangles": 0}
         self._chunks_of(None)
@@ -88,7 +87,6 @@ class TrackRenderer:
             seg.s_start = float(g.s_start)
         self.length = float(geom.length)
         self._chunks_of(geom)
-        self.centerline = geom.centerline()
         return uploads
 
     def update_pillars(self, centerline, ground_y: float) -> None:
