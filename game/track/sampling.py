@@ -74,6 +74,8 @@ def plan_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentPlan:
     if polygon <= 1e-9:
         raise TrackError(f"{where}: zero length (all its points coincide)")
     order = len(ctrl)
+    if order == 2:
+        return _plan_straight(ctrl, where, polygon)
     t_f, b0, b1, b2 = fine_basis(order, _fine_count(polygon))
     d1 = b1 @ ctrl
     dp = d1[:, :3]
@@ -114,6 +116,19 @@ def plan_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentPlan:
     np.greater(index[1:], index[:-1], out=keep[1:])
     index = index[keep]
     return SegmentPlan(ctrl, where, polygon, index, t_f, s_f, length)
+
+
+def _plan_straight(ctrl: np.ndarray, where: str, length: float) -> SegmentPlan:
+    """A straight segment: constant speed and roll rate, so the fine grid's measurements are
+    known exactly without it (tracks of thousands of straights plan in microseconds each)."""
+    turning = abs(np.radians(ctrl[1, 3] - ctrl[0, 3])) / length  # roll rate, per metre
+    lattice_step = min(length / LATTICE, MAX_SPACING / 2)
+    density = max(1.0 / (MAX_SPACING - lattice_step), turning / TURN_STEP)
+    density = min(density, 1.0 / MIN_SPACING)
+    n_int = min(max(1, int(np.ceil(density * length))), LATTICE)
+    index = np.unique(np.rint(np.linspace(0.0, 1.0, n_int + 1) * LATTICE).astype(np.intp))
+    t_f = np.array([0.0, 1.0])
+    return SegmentPlan(ctrl, where, length, index, t_f, t_f * length, length)
 
 
 def evaluate_plan(plan: SegmentPlan) -> SegmentSamples:

@@ -64,12 +64,22 @@ def check_spacing(cl: Centerline) -> list[str]:
 
 
 def check_folds(geom: TrackGeometry) -> list[str]:
-    """No folds: every corner of the cross-section moves forward from one sample to the next."""
-    for k, g in enumerate(geom.segments):
-        problem = rules.fold_problem(k, g.s_start, g.rings, g.samples.tangent, g.samples.s)
-        if problem:
-            return [problem]
-    return []
+    """No folds: every corner of the cross-section moves forward from one sample to the next
+    (one numpy pass over the whole track; the message comes from the rule's own words)."""
+    segs = geom.segments
+    counts = np.array([len(g.samples.t) for g in segs])
+    rings = np.concatenate([g.rings for g in segs])
+    tangent = np.concatenate([g.samples.tangent for g in segs])
+    inside = np.ones(len(rings) - 1, dtype=bool)  # intervals within one segment
+    inside[np.cumsum(counts)[:-1] - 1] = False
+    ahead = np.einsum("ijk,ik->ij", rings[1:] - rings[:-1], tangent[1:] + tangent[:-1])
+    bad = np.flatnonzero(inside & (ahead <= 0.0).any(axis=1))
+    if not len(bad):
+        return []
+    k = int(np.searchsorted(np.cumsum(counts), bad[0], side="right"))
+    g = segs[k]
+    problem = rules.fold_problem(k, g.s_start, g.rings, g.samples.tangent, g.samples.s)
+    return [problem or f"segments[{k}]: the track folds over itself"]
 
 
 def weld(positions: np.ndarray, tolerance: float = 1e-4) -> np.ndarray:
