@@ -1,4 +1,4 @@
-"""The G1 rules the editor keeps at every edit (SPEC §2 Continuity).
+"""The G1 rules the editor keeps at every edit (docs/track-format.md, joints).
 
 At a joint the point before it, the joint and the point after it stay collinear, the joint
 between them. When points move, `resolve_moves` works out where every other point has to go:

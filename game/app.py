@@ -137,8 +137,7 @@ class Game:
         self.window = open_window(size=size, fullscreen=fullscreen, offscreen=offscreen,
                                   title=document.title())  # fmt: skip
         self.renderer = Renderer(self.window)
-        self.res = make_resources(document, mode, self.window.size, autopilot)
-        self.systems = build_world(self.res, self.window, self.renderer)
+        self.start(document, mode, autopilot)
         # Everything made so far lives for the whole game: keep it out of the collector's
         # full passes, which otherwise stall a frame for 15 ms now and then.
         gc.collect()
@@ -146,6 +145,12 @@ class Game:
         self.frame_ms: list[float] = []
         self._last = time.perf_counter()
         self.frames = 0
+
+    def start(self, document: TrackDocument, mode: Mode = Mode.RACE,
+              autopilot: bool = False) -> None:  # fmt: skip
+        """A new game in this window: new resources and a new ECS world for `document`."""
+        self.res = make_resources(document, mode, self.window.size, autopilot)
+        self.systems = build_world(self.res, self.window, self.renderer)
 
     @property
     def document(self) -> TrackDocument:

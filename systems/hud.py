@@ -1,4 +1,4 @@
-"""HUD: what the overlay shows this frame, as plain data for the renderer (game.gfx.scene.Hud)."""
+"""HUD: what the overlay shows this frame, as plain data for the renderer (gforce.gfx.scene.Hud)."""
 
 from __future__ import annotations
 

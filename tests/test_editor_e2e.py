@@ -27,7 +27,7 @@ import pygame  # noqa: E402
 import pytest  # noqa: E402
 
 from gforce import resources  # noqa: E402
-from gforce.app import Game, build_world, make_resources  # noqa: E402
+from gforce.app import Game  # noqa: E402
 from gforce.components.car import Car  # noqa: E402
 from gforce.components.track import PointKind  # noqa: E402
 from gforce.document import AUTOSAVE_SECONDS, TrackDocument  # noqa: E402
@@ -84,9 +84,7 @@ class App:
             self.game = Game(document, mode, SIZE, offscreen=True)
         else:  # the same window, everything else new (opening a window costs half a second)
             pygame.event.clear()
-            game = self.game
-            game.res = make_resources(document, mode, game.window.size)
-            game.systems = build_world(game.res, game.window, game.renderer)
+            self.game.start(document, mode)
         self.refusals = []
         self.res.bus.subscribe(EditRefused, self.refusals.append)
         self.mods = 0

@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Independent check of exported tracks against the geometry promises (SPEC §3).
+"""Independent check of exported tracks against the geometry promises (docs/track-format.md,
+"What a built track guarantees").
 
     python tools/check_exports.py TRACK.obj TRACK.glb TRACK.json ...
 

@@ -12,7 +12,7 @@ lie on the joint's tangent line: G1 by construction, and the curves follow the d
 millimetres. Coordinates are rounded to 0.1 mm, so a rerun writes the same bytes.
 
 Positive turn angles turn right (heading ψ increases from +x towards +z), and positive roll
-banks a right-hand turn (SPEC §1): a left-hand turn gets negative roll.
+banks a right-hand turn (docs/track-format.md): a left-hand turn gets negative roll.
 
 `--check` only builds the tracks and prints the numbers; it writes nothing.
 """

@@ -1,7 +1,7 @@
 """OpenGL.GL, imported on first use.
 
 PyOpenGL picks its platform (GLX, EGL, ...) when OpenGL.GL is first imported, and headless
-rendering needs EGL. Deferring the import until the first GL call lets `game.window.Window`
+rendering needs EGL. Deferring the import until the first GL call lets `gforce.window.open_window`
 set PYOPENGL_PLATFORM even when the renderer modules were imported before the window existed.
 
 PyOpenGL checks glGetError after every call unless told not to; with a few hundred calls a

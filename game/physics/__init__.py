@@ -1,2 +1,3 @@
-"""The headless simulation: chunk queries, sphere and ray tests against the track's triangles,
-the car, the race rules and the autopilot. Pure numpy: no pygame, no OpenGL, no esper."""
+"""The car's physics: chunk queries, sphere and ray tests against the track's triangles, the
+car itself and the autopilot. Pure numpy: no pygame, no OpenGL, no esper. (The race rules are
+gforce.race; the simulation that steps both is gforce.sim.)"""
