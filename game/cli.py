@@ -12,6 +12,7 @@ from importlib import metadata
 from pathlib import Path
 
 from . import resources
+from .files import WriteError, display_name
 
 
 class UsageError(Exception):
@@ -105,6 +106,12 @@ def with_default_command(argv: list[str]) -> list[str]:
     return argv
 
 
+def say(text: str, stream=None) -> None:
+    """Print one line with control characters and undecodable bytes escaped: file names come
+    from the user and must not move the terminal's cursor or break the encoding."""
+    print(display_name(text), file=stream or sys.stdout)
+
+
 def cmd_check(paths: list[str]) -> int:
     from .track.build import TrackGeometry
     from .track.model import TrackError
@@ -114,25 +121,29 @@ def cmd_check(paths: list[str]) -> int:
     bad = 0
     for path in paths:
         try:
-            track, warnings = load_track_with_warnings(path)
-            for w in warnings:
-                print(f"warning: {w}", file=sys.stderr)
-            geom = TrackGeometry(track)
-            problems = check_track(geom)
+            track, warnings = load_track_with_warnings(path)  # its errors name the file
         except TrackError as err:
-            problems = [str(err) if str(err).startswith(path) else f"{path}: {err}"]
-        except MemoryError:  # the budget should prevent it; one line all the same
-            problems = [f"{path}: too big to build: out of memory"]
+            problems = [str(err)]
+        except MemoryError:
+            problems = [f"{path}: too big to load: out of memory"]
         else:
-            problems = [f"{path}: {p}" for p in problems]
+            for w in warnings:
+                say(f"warning: {w}", sys.stderr)
+            try:
+                geom = TrackGeometry(track)
+                problems = [f"{path}: {p}" for p in check_track(geom)]
+            except TrackError as err:
+                problems = [f"{path}: {err}"]
+            except MemoryError:  # the budget should prevent it; one line all the same
+                problems = [f"{path}: too big to build: out of memory"]
         if problems:
             bad += 1
             for p in problems:
-                print(p, file=sys.stderr)
+                say(p, sys.stderr)
         else:
             kind = "circuit" if track.closed else "point-to-point"
-            print(f"{path}: ok ({track.name!r}, {kind}, {geom.length:.0f} m, "
-                  f"{len(track.segments)} segments)")  # fmt: skip
+            say(f"{path}: ok ({track.name!r}, {kind}, {geom.length:.0f} m, "
+                f"{len(track.segments)} segments)")  # fmt: skip
     return 1 if bad else 0
 
 
@@ -149,13 +160,14 @@ def cmd_export(track_path: str, out: str) -> int:
         export_track(geom, out)
     except TrackError as err:
         msg = str(err)
-        print(msg if msg.startswith(track_path) else f"{track_path}: {msg}", file=sys.stderr)
+        say(msg if msg.startswith(track_path) else f"{track_path}: {msg}", sys.stderr)
         return 1
     except MemoryError:
-        print(f"{track_path}: too big to export: out of memory", file=sys.stderr)
+        say(f"{track_path}: too big to export: out of memory", sys.stderr)
         return 1
-    except OSError as err:
-        print(f"{out}: cannot write: {err.strerror or err}", file=sys.stderr)
+    except OSError as err:  # a WriteError names the file and the reason in one line
+        say(str(err) if isinstance(err, WriteError) else f"{out}: cannot write: "
+            f"{err.strerror or err}", sys.stderr)  # fmt: skip
         return 1
     return 0
 
@@ -202,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
         return cmd_window(args, args.command or "play")
     except UsageError as err:
         parser.print_usage(sys.stderr)
-        print(f"gforce: error: {err}", file=sys.stderr)
+        say(f"gforce: error: {err}", sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130

@@ -79,6 +79,7 @@ class TrackDocument:
         self.stack = CommandStack(UNDO_LIMIT)
         self.geometry = geometry if geometry is not None else TrackGeometry(track)
         self.recovery_written = False  # this game's autosave holds unsaved work
+        self._autosave_failing = False
         self.last_autosave = time.monotonic()
 
     @classmethod
@@ -287,9 +288,13 @@ class TrackDocument:
             return
         try:
             self.recovery.write(self.track, self.path)
+        except OSError as err:  # said once, until an autosave works again
+            if not self._autosave_failing:
+                self.status.show(f"autosave failed: {files.display_name(str(err))}", 8.0)
+            self._autosave_failing = True
+        else:
             self.recovery_written = True
-        except OSError as err:
-            self.status.show(f"autosave failed: {files.display_name(str(err))}", 6.0)
+            self._autosave_failing = False
 
     def discard_autosave(self) -> None:
         """The player chose to drop the unsaved work (quit without saving)."""

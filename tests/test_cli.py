@@ -53,6 +53,21 @@ def test_check_names_a_missing_file(tmp_path, capsys):
     assert str(tmp_path / "nope.trk") in err and len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize("name", ["two\nlines.trk", "red\x1b[31m.trk", b"\xff\xfe.trk"],
+                         ids=["newline", "escape", "not-utf8"])
+def test_check_prints_hostile_file_names_as_one_safe_line(tmp_path, name):
+    folder = os.fsencode(tmp_path)
+    path = os.path.join(folder, name if isinstance(name, bytes) else os.fsencode(name))
+    with open(path, "wb") as f:
+        f.write(b"{}")
+    res = subprocess.run([sys.executable, "-m", "gforce", "check", path], capture_output=True,
+                         timeout=60)  # fmt: skip
+    assert res.returncode == 1
+    err = res.stderr.decode("utf-8")  # decodable: no raw bytes reach the terminal
+    assert err.count("\n") == 1 and "\x1b" not in err and "Traceback" not in err
+    assert "\\n" in err or "\\x1b" in err or "\\xff" in err  # shown escaped
+
+
 @pytest.mark.parametrize("argv", [["check"], ["frobnicate"], ["drive", "x.trk", "--laps", "zero"],
                                   ["--size", "10x10"], ["--frames", "0"], ["--fullscreen", "-x"]])
 def test_usage_errors_exit_2(argv, capsys):

@@ -275,3 +275,27 @@ def test_a_race_finishes_and_the_editor_saves_in_vain_on_an_unwritable_data_fold
     status = game.document.status.current()
     assert "not saved" in status or "cannot" in status, status
     assert "\n" not in status
+
+
+def test_a_failing_autosave_is_said_once_and_the_game_goes_on(tmp_path):
+    class FullDisk:
+        writes = 0
+
+        def write(self, track, original):
+            FullDisk.writes += 1
+            raise OSError(28, "No space left on device")
+
+        def clear(self):
+            pass
+
+    game = HeadlessGame(TRACKS / "default.trk", mode=Mode.EDITOR, recovery=FullDisk())
+    doc = game.document
+    assert doc.apply(SetWidth(doc.track, 2, doc.track.points[2].width + 1.0, None))
+    shown = []
+    for _ in range(3):  # three autosaves due, every one failing
+        doc.last_autosave -= 31.0
+        game.frame()
+        shown.append(doc.status.text)
+        doc.status.show("", 0.0)
+    assert FullDisk.writes == 3 and doc.dirty
+    assert shown[0].startswith("autosave failed") and shown[1:] == ["", ""]

@@ -306,7 +306,7 @@ def _unknown_key_warnings(track: Track, source: str) -> list[str]:
 
 def load_track_with_warnings(path: str | os.PathLike) -> tuple[Track, list[str]]:
     """Reads a .trk file; returns (track, warnings) or raises a one-line TrackError."""
-    name = clean_text(os.fsdecode(path))
+    name = display_name(path)
     try:
         data = _read_limited(path)
     except FileNotFoundError:
