@@ -116,6 +116,19 @@ def user_config_dir() -> Path:
     return Path(platformdirs.user_config_dir(APP_NAME, appauthor=False))
 
 
+def user_cache_dir() -> Path:
+    """Things the game can make again (thumbnails, author times): GFORCE_CACHE_DIR, else
+    <GFORCE_DATA_DIR>/cache when that is set (tests), else the platform's cache folder."""
+    override = os.environ.get("GFORCE_CACHE_DIR")
+    if override:
+        return Path(override)
+    if os.environ.get("GFORCE_DATA_DIR"):
+        return user_data_dir() / "cache"
+    import platformdirs
+
+    return Path(platformdirs.user_cache_dir(APP_NAME, appauthor=False))
+
+
 def user_tracks_dir() -> Path:
     """Where save-as puts the user's tracks."""
     return user_data_dir() / "tracks"

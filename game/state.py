@@ -24,8 +24,10 @@ from .events import EventBus, ModeChanged
 
 
 class Mode(enum.Enum):
+    MENU = "menu"  # the main menu, the track browser, settings
     RACE = "race"
     EDITOR = "editor"
+    REPLAY = "replay"  # watching a recorded run again
 
 
 @dataclass
@@ -111,9 +113,42 @@ class Stats:
     edit_started: float | None = None  # perf_counter when the drag event came in
 
 
+class SpeedUnit(enum.Enum):
+    KMH = "km/h"
+    MPH = "mph"
+
+
+# The race's actions and their default keys (pygame key names, as gforce.intents.Key.key).
+DEFAULT_BINDINGS: dict[str, tuple[str, ...]] = {
+    "throttle": ("w", "up"),
+    "brake": ("s", "down"),
+    "left": ("a", "left"),
+    "right": ("d", "right"),
+    "boost": ("left shift", "right shift"),
+    "reset": ("r",),
+    "restart": ("backspace",),
+}
+
+
 @dataclass
 class Settings:
-    autopilot: bool = False
+    """The player's choices (saved in the user config folder by gforce.settings) and the
+    launch's own (autopilot). Systems read them every frame, so a change applies at once."""
+
+    autopilot: bool = False  # launch option, never saved
+    master_volume: float = 0.8  # 0..1
+    engine_volume: float = 0.8
+    effects_volume: float = 0.8
+    muted: bool = False
+    window_size: tuple[int, int] = (1280, 720)
+    fullscreen: bool = False
+    vsync: bool = True
+    antialias: bool = True
+    camera_distance: float = 1.0  # times the chase camera's own distance
+    fov: float = 68.0  # degrees, vertical (the chase camera widens it with speed)
+    units: SpeedUnit = SpeedUnit.KMH
+    bindings: dict[str, tuple[str, ...]] = field(default_factory=lambda: dict(DEFAULT_BINDINGS))
+    ghost: bool = True
 
 
 @dataclass

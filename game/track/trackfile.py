@@ -415,3 +415,16 @@ def save_track(track: Track, path: str | os.PathLike) -> None:
         write_atomic(path, data, backup=True)
     except WriteError as e:
         raise TrackError(f"{name}: cannot save: {e.reason}") from None
+
+
+def content_hash(track: Track) -> str:
+    """What identifies a track's shape for caches (thumbnails, ghosts, author times): a hash
+    of its points, segments, loop and checkpoints, not of its name or extras, so a renamed
+    copy keeps them and any edit of the road drops them."""
+    import hashlib
+
+    shape = {"points": [[list(p.pos), p.roll, p.width] for p in track.points],
+             "segments": track.segments, "closed": track.closed,
+             "checkpoints": track.checkpoints}  # fmt: skip
+    text = json.dumps(shape, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:24]
