@@ -54,7 +54,8 @@ class RaceControlSystem(esper.Processor):
 
 
 class PhysicsSystem(esper.Processor):
-    """Steps the race simulation; the Car entity shows its current and previous states."""
+    """Steps the race simulation; the Car entity shows its current and previous states. Each
+    step's race events, then its car events (gforce.physics.car.Event), go on the bus."""
 
     def __init__(self, ui, clock, race_state, bus):
         self.ui, self.clock, self.race, self.bus = ui, clock, race_state, bus
@@ -70,6 +71,10 @@ class PhysicsSystem(esper.Processor):
                 events = sim.step(car.controls)
                 car.controls.reset = False
                 car.state, car.previous = sim.car, sim.previous
+                for event in sim.car_events:  # walls, landings...: every step's, for effects
+                    self.bus.send(event)
                 for event in events:
+                    self.bus.send(event)
+                for event in sim.car_events:  # walls, landings, overheating: sound, rumble
                     self.bus.send(event)
         self.clock.alpha = self.steps.alpha
