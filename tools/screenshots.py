@@ -1,0 +1,135 @@
+"""The screenshots in docs/screenshots/, made headless: `python tools/screenshots.py [NAME...]`.
+
+One function per screenshot, each opening the real game offscreen at 960x540, bringing it to
+the screen it shows and saving the last frame as docs/screenshots/<name>.png. The user's
+folders point at a scratch folder, so no shot depends on (or touches) your own best times.
+Add a shot: write a function taking (out_dir) and list it in SHOTS.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+HEADLESS = {"SDL_VIDEODRIVER": "offscreen", "PYOPENGL_PLATFORM": "egl",
+            "SDL_AUDIODRIVER": "dummy", "PYGAME_HIDE_SUPPORT_PROMPT": "1"}  # fmt: skip
+for _name, _value in HEADLESS.items():
+    os.environ.setdefault(_name, _value)
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "docs" / "screenshots"
+SIZE = (960, 540)
+DT = 1.0 / 60.0
+
+
+def open_game(track: Path | None = None, mode=None):
+    """The game in an offscreen window on `track` (the default circuit), in `mode`."""
+    from gforce import resources
+    from gforce.app import Game
+    from gforce.document import TrackDocument
+    from gforce.events import EventBus
+    from gforce.state import Mode, Status
+
+    document = TrackDocument.open(track or resources.default_track(), EventBus(), Status())
+    return Game(document, mode or Mode.MENU, SIZE, offscreen=True)
+
+
+def run(game, frames: int) -> None:
+    for _ in range(frames):
+        game.frame(DT)
+
+
+def save(game, out_dir: Path, name: str) -> Path:
+    """Draw one more frame and keep it as <name>.png."""
+    game.frame(DT)
+    path = game.window.save_screenshot(out_dir / f"{name}.png")
+    game.close()
+    print(f"{path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}")
+    return path
+
+
+def keys(game, *names: str) -> None:
+    """Press keys one frame at a time, as the window would report them."""
+    from gforce.intents import Key
+
+    for name in names:
+        _frame_with(game, [Key(name)])
+        _frame_with(game, [])
+
+
+def _frame_with(game, intents) -> None:
+    """One frame with exactly these intents (the input system is skipped for it)."""
+    from gforce.app import step_world
+
+    system = game.systems["input"]
+    backend, system.backend = system.backend, _Replay(intents)
+    try:
+        step_world(game.res, DT)
+        game.window.swap()
+    finally:
+        system.backend = backend
+
+
+class _Replay:
+    def __init__(self, intents):
+        self.intents = list(intents)
+
+    def poll(self, _state):
+        out, self.intents = self.intents, []
+        return out
+
+
+# --- the shots ----------------------------------------------------------------------------
+def menu(out_dir: Path) -> Path:
+    """The main menu over the default circuit."""
+    game = open_game()
+    run(game, 30)
+    return save(game, out_dir, "menu")
+
+
+def browser(out_dir: Path) -> Path:
+    """The track browser, every thumbnail made (one a frame), the second track selected."""
+    game = open_game()
+    keys(game, "down", "down", "return", "down")  # Tracks, then the second track
+    run(game, 12)
+    return save(game, out_dir, "browser")
+
+
+def results(out_dir: Path) -> Path:
+    """The results of a sprint the autopilot drove, with its medal when medals exist."""
+    from gforce import resources
+    from gforce.state import Mode
+
+    game = open_game(resources.shipped_tracks_dir() / "sprint.trk", Mode.RACE)
+    game.res.settings.autopilot = True
+    game.systems["menu"].restart_race()
+    for _ in range(120 * 60):  # two minutes of race time at most
+        game.frame(DT)
+        if game.res.menu.results is not None:
+            break
+    run(game, 4)
+    return save(game, out_dir, "results")
+
+
+SHOTS = {"menu": menu, "browser": browser, "results": results}
+
+
+def main(argv: list[str]) -> int:
+    names = argv or list(SHOTS)
+    unknown = [n for n in names if n not in SHOTS]
+    if unknown:
+        print(f"unknown screenshot: {', '.join(unknown)} (known: {', '.join(SHOTS)})",
+              file=sys.stderr)  # fmt: skip
+        return 2
+    with tempfile.TemporaryDirectory() as scratch:
+        os.environ["GFORCE_DATA_DIR"] = scratch  # records, cache, config: a clean player
+        OUT.mkdir(parents=True, exist_ok=True)
+        for name in names:
+            SHOTS[name](OUT)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
