@@ -71,8 +71,6 @@ class PhysicsSystem(esper.Processor):
                 events = sim.step(car.controls)
                 car.controls.reset = False
                 car.state, car.previous = sim.car, sim.previous
-                for event in sim.car_events:  # walls, landings...: every step's, for effects
-                    self.bus.send(event)
                 for event in events:
                     self.bus.send(event)
                 for event in sim.car_events:  # walls, landings, overheating: sound, rumble
