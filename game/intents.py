@@ -84,9 +84,9 @@ class PadState:
 
     connected: bool = False
     steer: float = 0.0  # -1 full left .. 1 full right, zero inside the stick's dead zone
-    throttle: float = 0.0  # 0..1: right trigger, or A
-    brake: float = 0.0  # 0..1: left trigger, or B
-    boost: bool = False  # X or the right shoulder
+    throttle: float = 0.0  # 0..1: the right trigger
+    brake: float = 0.0  # 0..1: the left trigger, or B
+    boost: bool = False  # A or the right shoulder
 
 
 @dataclass

@@ -172,11 +172,11 @@ def test_standard_layout_drives_the_car(fresh):
     fresh.translate([axis(pygame.CONTROLLER_AXIS_LEFTX, 2000),  # resting drift
                      axis(pygame.CONTROLLER_AXIS_TRIGGERRIGHT, 0),
                      button(pygame.CONTROLLER_BUTTON_RIGHTSHOULDER, down=False),
-                     button(pygame.CONTROLLER_BUTTON_A)], state, SIZE)  # fmt: skip
-    assert pad.steer == 0.0 and pad.throttle == 1.0 and not pad.boost  # A is throttle too
-    fresh.translate([button(pygame.CONTROLLER_BUTTON_X),
+                     button(pygame.CONTROLLER_BUTTON_X)], state, SIZE)  # fmt: skip
+    assert pad.steer == 0.0 and pad.throttle == 0.0 and not pad.boost  # X does nothing
+    fresh.translate([button(pygame.CONTROLLER_BUTTON_A),
                      button(pygame.CONTROLLER_BUTTON_DPAD_RIGHT)], state, SIZE)  # fmt: skip
-    assert pad.boost and pad.steer == 1.0  # X boosts; the d-pad steers
+    assert pad.boost and pad.steer == 1.0 and pad.throttle == 0.0  # A boosts; d-pad steers
 
 
 def test_pad_buttons_send_the_keys_a_keyboard_would(fresh):

@@ -224,7 +224,7 @@ def test_a_device_sdl_has_no_mapping_for_is_read_as_a_raw_joystick(window, pads)
     poll_until(window, state, lambda s: s.pad.connected)
     pads.sdl.SDL_JoystickSetVirtualAxis(js, 0, 32767)
     pads.sdl.SDL_JoystickSetVirtualAxis(js, 5, 32767)  # trigger from its resting value
-    pads.sdl.SDL_JoystickSetVirtualButton(js, 2, 1)  # X
+    pads.sdl.SDL_JoystickSetVirtualButton(js, 0, 1)  # A boosts
     pads.sdl.SDL_JoystickSetVirtualHat(js, 0, VirtualPads.HAT_UP)
     out = poll_until(window, state, lambda s: s.pad.boost and s.pad.throttle > 0.99)
     assert Key("up") in out

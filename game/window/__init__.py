@@ -57,6 +57,10 @@ class WindowBackend:
         return the intents in the order they happened."""
         return self._events.translate(self._pg.event.get(), state, self.size)
 
+    def rumble(self, strength: float, ms: int) -> bool:
+        """Shake the gamepads that have motors (0..1 for ms milliseconds); False when none did."""
+        return self._events.rumble(strength, ms)
+
     def set_title(self, title: str) -> None:
         self.title = title
         self._pg.display.set_caption(title)

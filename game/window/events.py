@@ -140,6 +140,21 @@ class EventTranslator:
         pad = self.pads.remove(device)
         return pad.name if pad else None
 
+    def rumble(self, strength: float, ms: int) -> bool:
+        """Shake every pad that can, `strength` 0..1 for `ms` milliseconds: the heavy motor at
+        full strength, the light one at half (a thud rather than a buzz). True when one did."""
+        strength = min(max(float(strength), 0.0), 1.0)
+        if strength <= 0.0 or ms <= 0:
+            return False
+        shook = False
+        devices = [*self._controllers.values(), *(r.joystick for r in self._joysticks.values())]
+        for device in devices:
+            try:
+                shook |= bool(device.rumble(strength, strength * 0.5, int(ms)))
+            except (pygame.error, AttributeError):  # unplugged meanwhile, or an older pygame
+                continue
+        return shook
+
     def close(self) -> None:
         for pad in self._controllers.values():
             pad.quit()

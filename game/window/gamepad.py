@@ -4,10 +4,11 @@ events.py turns pygame's controller and joystick events into calls here; this mo
 pygame. Every connected pad is tracked on its own and all of them merge into one PadState (the
 strongest input wins), so a second pad never cancels the first.
 
-Layout (the standard one SDL maps every known pad to): left stick X steers (the d-pad too),
-right trigger or A is throttle, left trigger or B is brake, X or the right shoulder is boost,
-Y is "back to the last checkpoint" (the R key), Start is the menu (Esc), the d-pad sends the
-arrow keys, and while a menu is open A and B also confirm (Return) and go back (Esc).
+Layout (the standard one SDL maps every known pad to): the left stick steers (the d-pad
+too), the right trigger is throttle, the left trigger (or B) is brake, A (or the right shoulder)
+boosts, Y is "back to the last checkpoint" (the R key), Start pauses (Esc), the d-pad sends the
+arrow keys, and while a menu is open A and B confirm (Return) and go back (Esc) instead.
+B brakes only while driving: in a menu it means back, and nothing else uses it.
 """
 
 from __future__ import annotations
@@ -50,15 +51,14 @@ class Pad:
         return dead_zone(self.axes.get("leftx", 0.0), STEER_DEAD_ZONE)
 
     def throttle(self) -> float:
-        trigger = dead_zone(self.axes.get("righttrigger", 0.0), TRIGGER_DEAD_ZONE)
-        return max(trigger, 1.0 if "a" in self.buttons else 0.0)
+        return dead_zone(self.axes.get("righttrigger", 0.0), TRIGGER_DEAD_ZONE)
 
     def brake(self) -> float:
         trigger = dead_zone(self.axes.get("lefttrigger", 0.0), TRIGGER_DEAD_ZONE)
         return max(trigger, 1.0 if "b" in self.buttons else 0.0)
 
     def boost(self) -> bool:
-        return bool({"x", "rightshoulder"} & self.buttons)
+        return bool({"a", "rightshoulder"} & self.buttons)
 
 
 class Pads:
