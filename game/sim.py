@@ -9,12 +9,15 @@ sprint's car stands on its finish line instead of rolling off the end of the roa
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from gforce.physics.autopilot import Autopilot
 from gforce.physics.car import CarParams, CarState, Controls, Event, new_car, place, step
 from gforce.physics.world import World
 from gforce.race import (
     COUNTDOWN,
     CarReset,
+    LapCompleted,
     Race,
     RaceEvent,
     RecordsNotSaved,
@@ -61,6 +64,24 @@ class FixedSteps:
         self.accumulator = 0.0
 
 
+# One step's controls as recorded: (throttle, brake, steer, boost, reset).
+StepControls = tuple[float, float, float, bool, bool]
+
+
+@dataclass
+class LapRecording:
+    """One lap as a ghost replays it: the car and the race's progress when its recording began
+    (the start line before the first step, or just after the previous lap's finish), the lap
+    time already run then (the part of the crossing step past the line), the controls of every
+    physics step to the one that crossed the finish, and the lap time the race gave."""
+
+    start: CarState
+    start_s: float
+    elapsed: float
+    controls: list[StepControls]
+    time: float
+
+
 class RaceSim:
     """A race on one track geometry.
 
@@ -69,6 +90,7 @@ class RaceSim:
     (R) is taken from `controls`. `laps=None` races laps until the player stops (a sprint is
     always one run). Best times are loaded from and saved to `store`; a store that cannot
     write gives a `RecordsNotSaved` event (and `records_error`), never an exception.
+    Every lap's controls are recorded (`last_lap`), for the ghost.
     """
 
     def __init__(self, geom: TrackGeometry, *, laps: int | None = 1,
@@ -137,6 +159,17 @@ class RaceSim:
         return self._car_events
 
     @property
+    def last_lap(self) -> LapRecording | None:
+        """The recording of the last lap completed (a sprint: the run), or None."""
+        return self._last_lap
+
+    @property
+    def lap_steps(self) -> int:
+        """Physics steps taken in the current lap's recording so far (a ghost keeps in step
+        with the car by taking as many)."""
+        return len(self._lap_controls)
+
+    @property
     def records_error(self) -> str | None:
         """The last message of a failed records save, or None."""
         return self._records_error
@@ -152,6 +185,15 @@ class RaceSim:
         self._steps = self._falls = self._resets = 0
         self._records_error: str | None = None
         self._car_events: list[Event] = []
+        self._last_lap: LapRecording | None = None
+        self._begin_lap_recording()
+
+    def _begin_lap_recording(self) -> None:
+        race = self._race
+        self._lap_start = self._car.copy()
+        self._lap_start_s = race.s
+        self._lap_elapsed = race.clock - race.lap_start
+        self._lap_controls: list[StepControls] = []
 
     def rebuild_world(self, store: RecordStore | None = None) -> None:
         """After the geometry was re-meshed in place (an edit): the world's chunk index and
@@ -169,7 +211,10 @@ class RaceSim:
         self._previous = car.copy()
         car_events: list[Event] = []
         if self._race.running:  # the car waits for the start signal, and stops at the finish
-            car_events = step(car, self._controls_for(controls), self._world, DT)
+            used = self._controls_for(controls)
+            self._lap_controls.append((float(used.throttle), float(used.brake),
+                                       float(used.steer), bool(used.boost), bool(used.reset)))
+            car_events = step(car, used, self._world, DT)
             self._steps += 1
             self._falls += sum(1 for e in car_events if e.kind == "fall")
         self._car_events = car_events
@@ -182,6 +227,10 @@ class RaceSim:
                 self._previous = car.copy()
             elif isinstance(ev, RecordsNotSaved):
                 self._records_error = ev.message
+            if isinstance(ev, (LapCompleted, SprintFinished)):
+                self._last_lap = LapRecording(self._lap_start, self._lap_start_s,
+                                              self._lap_elapsed, self._lap_controls, ev.time)
+                self._begin_lap_recording()
         return events
 
     def _controls_for(self, controls: Controls | None) -> Controls:
