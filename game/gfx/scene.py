@@ -79,6 +79,7 @@ class Hud:
     """What the overlay shows; None or empty hides an element."""
 
     speed: float | None = None  # km/h
+    speed_unit: str = "km/h"  # what the speed is shown in: "km/h" or "mph" (the settings')
     lap: int | None = None
     laps: int | None = None
     lap_time: float | None = None
@@ -95,6 +96,73 @@ class Hud:
     status: str = ""  # bottom status line
     help: list[tuple[str, str]] | None = None  # (keys, action) rows of the help overlay
     menu: Menu | None = None
+    browser: Browser | None = None  # the menu's track browser
+    settings: SettingsScreen | None = None  # the menu's settings
+    results: Results | None = None  # after a run: time, best, medal and what next
+    replay: ReplayBar | None = None  # watching a replay: its time line
+
+
+@dataclass
+class ReplayBar:
+    """A replay's time line: where it is, how long it is and how it is watched."""
+
+    time: float  # seconds from the race start
+    duration: float
+    paused: bool = False
+    speed: float = 1.0  # times real time
+    camera: str = "chase"  # chase, orbit or free
+
+
+@dataclass
+class TrackRow:
+    """One track in the browser."""
+
+    name: str
+    kind: str  # "circuit" or "sprint"
+    length: float  # metres
+    best: float | None = None  # the player's best time, seconds
+    medal: str | None = None  # the medal earned with it ("gold", ...)
+    author: float | None = None  # the author time, None until computed
+    yours: bool = False  # one of the player's tracks (not shipped)
+    thumbnail: str | None = None  # its content hash: the thumbnail cache's key
+    track: object = None  # gforce.track.model.Track: what the thumbnail is rendered from
+
+
+@dataclass
+class Browser:
+    rows: list[TrackRow]
+    selected: int = 0
+    first: int = 0  # rows scrolled off the top
+    hint: str = ""
+
+
+@dataclass
+class SettingRow:
+    label: str
+    value: str
+    fraction: float | None = None  # a slider's position 0..1, None: no slider
+    waiting: bool = False  # a key binding waiting for its key
+
+
+@dataclass
+class SettingsScreen:
+    rows: list[SettingRow]
+    selected: int = 0
+    first: int = 0
+    hint: str = ""
+
+
+@dataclass
+class Results:
+    title: str  # "FINISH", "LAP 3"
+    time: float | None
+    best: float | None = None
+    new_best: bool = False
+    medal: str | None = None  # earned with this time ("gold", ...), None: none or no medals
+    author: float | None = None
+    items: list[str] = field(default_factory=list)  # Restart, Next track, Edit, Menu
+    selected: int = 0
+    hint: str = ""
 
 
 @dataclass
