@@ -70,6 +70,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     the systems by name. Without a window or renderer it runs headless (tests)."""
     from .systems.camera import CameraSystem
     from .systems.editing import CommandSystem, EditorSystem
+    from .systems.gamepad import PadSystem
     from .systems.hud import HudSystem
     from .systems.input import InputSystem
     from .systems.modes import ModeSystem
@@ -99,11 +100,13 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
         "camera": CameraSystem(ui, res.view, res.clock),
         "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud),
     }
+    systems["pad"] = PadSystem(ui, res.intents, res.clock, res.status, bus,
+                               systems["modes"].pause_menu, window)  # fmt: skip
     if window is not None:
         systems["input"] = InputSystem(window, res.input, res.intents)
     if renderer is not None:
         systems["render"] = RenderSystem(ui, res.view, res.clock, doc, res.hud, renderer, bus)
-    order = ["input", "dialogs", "modes", "editor", "commands", "regen", "controls",
+    order = ["input", "dialogs", "modes", "pad", "editor", "commands", "regen", "controls",
              "physics", "race", "camera", "hud", "render"]  # fmt: skip
     for priority, name in zip(range(len(order), 0, -1), order, strict=True):
         if name in systems:

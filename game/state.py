@@ -100,8 +100,10 @@ class Ui:
 
     @property
     def modal(self) -> bool:
-        """A dialog or the pause menu holds the game still."""
-        return self.dialog is not None or self.paused
+        """A dialog or the pause menu holds the game still; so does the help (F1) in the race,
+        which would otherwise keep the clock running while the player reads it."""
+        help_in_race = self.show_help and self.mode is Mode.RACE
+        return self.dialog is not None or self.paused or help_in_race
 
 
 @dataclass

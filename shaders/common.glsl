@@ -35,3 +35,10 @@ vec3 light_at(vec3 n) {
     vec3 amb = mix(u_ambient_ground.rgb, u_ambient_sky.rgb, n.y * 0.5 + 0.5);
     return amb + u_sun_color.rgb * sun;
 }
+
+// The same light for a road upside down as for one upright: the normal mirrored into the upper
+// hemisphere. At the top of a loop the road faces the ground and the camera beneath it; lit by
+// its true normal it would get only the ground's dim ambient and read as almost black.
+vec3 light_either_way_up(vec3 n) {
+    return light_at(vec3(n.x, abs(n.y), n.z));
+}

@@ -20,7 +20,9 @@ const float WALL_PERIOD = 4.0;
 
 void main() {
     int m = int(a_material + 0.5);
-    v_light = light_at(normalize(a_normal)) * u_tint[m];
+    vec3 n = normalize(a_normal);
+    // The road and its walls are what the player reads, whichever way up they are driven.
+    v_light = (m <= 1 ? light_either_way_up(n) : light_at(n)) * u_tint[m];
     v_fog = fog_at(a_pos);
     v_uv = vec2(a_uv.x, a_uv.y + u_s_start);
     v_layer = m == 0 ? 0.0 : 1.0;

@@ -20,7 +20,11 @@ RACE_KEYS = [
     ("Tab", "edit this track"),
     ("Ctrl+S / Ctrl+O", "save / open a track"),
     ("Esc", "pause menu"),
-    ("F11", "fullscreen"),
+    ("F1  /  F11", "these keys (the race waits)  /  fullscreen"),
+    ("pad: triggers", "accelerate / brake (B brakes too)"),
+    ("pad: left stick, d-pad", "steer"),
+    ("pad: A  /  Y", "boost / back to the last checkpoint"),
+    ("pad: Start", "pause menu (menus: d-pad, A confirms, B back)"),
 ]
 EDITOR_KEYS = [
     ("drag a point", "move it on the ground (Shift: up/down)"),

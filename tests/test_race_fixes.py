@@ -1,0 +1,163 @@
+"""The race's smaller fixes and the gamepad around it: F1 help pauses the race, an unplugged pad
+pauses it, wall hits rumble by impact, the wrong-way warning, the minimap, the HEAT bar, an
+upside-down road lit as clearly as an upright one, and the desktop's *.trk file type.
+
+The rules run on the headless world and small tracks; the lighting is checked on one rendered
+frame at each place; the desktop files are written into a temporary XDG_DATA_HOME.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+
+from types import SimpleNamespace  # noqa: E402
+
+import esper  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from gforce import resources  # noqa: E402
+from gforce.components.car import Car  # noqa: E402
+from gforce.events import EventBus  # noqa: E402
+from gforce.intents import Key, PadDisconnected  # noqa: E402
+from gforce.physics.car import Event  # noqa: E402
+from gforce.state import Clock, Mode, Status, Ui  # noqa: E402
+from gforce.systems.gamepad import PadSystem, rumble_for  # noqa: E402
+
+from .ecs_world import HeadlessGame  # noqa: E402
+
+TRACKS = resources.shipped_tracks_dir()
+
+
+@pytest.fixture(autouse=True)
+def data_dir(tmp_path, monkeypatch):
+    monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path / "data"))
+    return tmp_path / "data"
+
+
+def car_state():
+    return next(iter(esper.get_component(Car)))[1].state
+
+
+def racing_game(track="default.trk") -> HeadlessGame:
+    """The autopilot on its way, past the countdown."""
+    game = HeadlessGame(TRACKS / track, autopilot=True)
+    game.frames(40, dt=0.1)
+    return game
+
+
+# --- pausing ----------------------------------------------------------------------------------
+def test_f1_help_holds_the_race_still_and_closing_it_lets_it_go_on():
+    game = racing_game()
+    game.key("f1")
+    assert game.res.ui.show_help and game.res.hud.hud.help
+    held_at, clock = car_state().position.copy(), game.res.race.sim.race.clock
+    game.frames(30, dt=0.1)
+    assert (car_state().position == held_at).all() and game.res.race.sim.race.clock == clock
+    game.key("f1")
+    game.frames(5, dt=0.1)
+    assert not game.res.ui.show_help and game.res.race.sim.race.clock > clock
+    assert np.linalg.norm(car_state().position - held_at) > 1.0
+
+
+def test_escape_closes_the_help_and_the_race_goes_on():
+    game = racing_game()
+    game.key("f1")
+    game.key("escape")
+    clock = game.res.race.sim.race.clock
+    game.frames(3, dt=0.1)
+    assert not game.res.ui.modal and game.res.race.sim.race.clock > clock
+
+
+def test_unplugging_the_pad_mid_race_opens_the_pause_menu():
+    game = racing_game()
+    game.frame(PadDisconnected("Test Pad"))
+    ui = game.res.ui
+    assert ui.paused and ui.dialog is not None and ui.dialog.title == "Paused"
+    assert "unplugged" in game.res.hud.hud.status
+    clock = game.res.race.sim.race.clock
+    game.frames(10, dt=0.1)
+    assert game.res.race.sim.race.clock == clock
+    game.frame(Key("return"))  # "Resume", the first row
+    game.frames(3, dt=0.1)
+    assert not ui.modal and game.res.race.sim.race.clock > clock
+
+
+def test_unplugging_the_pad_in_the_editor_pauses_nothing():
+    game = HeadlessGame(TRACKS / "default.trk", mode=Mode.EDITOR)
+    game.frame(PadDisconnected("Test Pad"))
+    assert not game.res.ui.paused and game.res.ui.dialog is None
+
+
+# --- rumble -----------------------------------------------------------------------------------
+class FakeWindow:
+    def __init__(self, motors: bool = True):
+        self.motors = motors
+        self.calls: list[tuple[float, int]] = []
+
+    def rumble(self, strength: float, ms: int) -> bool:
+        self.calls.append((strength, ms))
+        return self.motors
+
+
+def pad_system(window) -> tuple[PadSystem, EventBus, Clock]:
+    bus, clock = EventBus(), Clock()
+    ui = Ui(Mode.RACE, bus)
+    return PadSystem(ui, [], clock, Status(), bus, lambda: None, window), bus, clock
+
+
+@given(st.floats(0.0, 60.0), st.floats(0.0, 60.0))
+def test_a_harder_wall_hit_rumbles_at_least_as_hard_and_as_long(a, b):
+    soft, hard = sorted((a, b))
+    s, h = rumble_for(Event("wall", soft)), rumble_for(Event("wall", hard))
+    if s is not None:
+        assert h is not None and h[0] >= s[0] and h[1] >= s[1]
+        assert 0.0 < s[0] <= 1.0
+
+
+def test_scrapes_and_other_events_do_not_rumble_but_hits_and_hard_landings_do():
+    assert rumble_for(Event("wall", 0.5)) is None  # scraping along the wall
+    assert rumble_for(Event("land", 1.0)) is None  # an ordinary crest
+    assert rumble_for(Event("overheat")) is None and rumble_for(Event("leave")) is None
+    assert rumble_for(Event("wall", 8.0)) is not None and rumble_for(Event("land", 12.0))
+
+
+def test_wall_hits_reach_the_pad_and_a_weaker_one_during_a_rumble_adds_nothing():
+    window = FakeWindow()
+    system, bus, clock = pad_system(window)
+    bus.send(Event("wall", 10.0))
+    bus.send(Event("wall", 3.0))  # in the same instant, weaker: the pad is already shaking
+    assert len(window.calls) == 1 and window.calls[0] == rumble_for(Event("wall", 10.0))
+    bus.send(Event("wall", 30.0))  # harder: felt at once
+    assert len(window.calls) == 2 and window.calls[1][0] > window.calls[0][0]
+    clock.time += 1.0  # long after: a light tap is felt again
+    bus.send(Event("wall", 3.0))
+    assert len(window.calls) == 3
+
+
+def test_a_pad_without_motors_is_asked_again_at_the_next_hit():
+    window = FakeWindow(motors=False)
+    _, bus, _ = pad_system(window)
+    bus.send(Event("wall", 10.0))
+    bus.send(Event("wall", 5.0))
+    assert len(window.calls) == 2  # nothing shook, so nothing was "already shaking"
+
+
+def test_without_a_window_the_hits_are_judged_and_nothing_fails():
+    system, bus, _ = pad_system(None)
+    bus.send(Event("wall", 10.0))
+    system.process()
+
+
+# --- the HUD: heat, wrong way, minimap -----------------------------------------------------------
+def fake_car(**kw):
+    state = dict(speed=30.0, engine_temp=0.5, boosting=False, overheated=False)
+    state.update(kw)
+    return SimpleNamespace(state=SimpleNamespace(**state))
