@@ -1,4 +1,11 @@
-"""`gforce install-desktop`: a freedesktop menu entry and an icon the project draws itself."""
+"""`gforce install-desktop`: a freedesktop menu entry, the *.trk file type and icons the
+project draws itself.
+
+Opening a track from the file manager races it (`Exec=gforce %f`); the entry's "Edit track"
+action opens it in the editor. The file type is a shared-MIME-info package
+(application/x-gforce-track, glob *.trk); the MIME and menu caches are refreshed by their own
+tools where they are installed, after installing and after uninstalling.
+"""
 
 from __future__ import annotations
 
@@ -17,6 +24,9 @@ from .files import WriteError, display_name, os_reason, write_atomic
 ENTRY_NAME = "gforce.desktop"
 ICON_NAME = "gforce"
 ICON_SIZE = 256
+MIME_TYPE = "application/x-gforce-track"
+MIME_ICON = MIME_TYPE.replace("/", "-")  # the icon name the MIME spec derives from the type
+MIME_PACKAGE = "gforce-track.xml"
 
 
 def data_home() -> Path:
@@ -34,6 +44,20 @@ def entry_path() -> Path:
 
 def icon_path() -> Path:
     return data_home() / "icons" / "hicolor" / f"{ICON_SIZE}x{ICON_SIZE}" / "apps" / "gforce.png"
+
+
+def mime_package_path() -> Path:
+    return data_home() / "mime" / "packages" / MIME_PACKAGE
+
+
+def mime_icon_path() -> Path:
+    size = f"{ICON_SIZE}x{ICON_SIZE}"
+    return data_home() / "icons" / "hicolor" / size / "mimetypes" / f"{MIME_ICON}.png"
+
+
+def installed_paths() -> list[Path]:
+    """Everything install() writes, in the order it writes them (the entry last)."""
+    return [icon_path(), mime_icon_path(), mime_package_path(), entry_path()]
 
 
 def launch_command() -> list[str]:
@@ -68,9 +92,16 @@ def string_value(text: str) -> str:
             .replace("\r", "\\r"))  # fmt: skip
 
 
+def exec_line(command: list[str], *extra: str) -> str:
+    """An Exec value: the command's arguments quoted, then `extra` words and the field code
+    %f (a file the entry was asked to open; with none, it expands to nothing)."""
+    words = [exec_argument(c) for c in (*command, *extra)]
+    return string_value(" ".join(words)) + " %f"
+
+
 def desktop_entry(command: list[str]) -> str:
-    """The menu entry's text for a launcher command (argv)."""
-    exec_line = string_value(" ".join(exec_argument(c) for c in command))
+    """The menu entry's text for a launcher command (argv): started from the menu it opens the
+    game; given a track (the file manager's Open) it races it; its action edits it."""
     return "\n".join([
         "[Desktop Entry]",
         "Type=Application",
@@ -78,12 +109,34 @@ def desktop_entry(command: list[str]) -> str:
         "Name=GForce",
         "GenericName=Racing Game",
         "Comment=Build race tracks with loops and corkscrews, then race them against the clock",
-        f"Exec={exec_line}",
+        f"Exec={exec_line(command)}",
         f"Icon={ICON_NAME}",
         "Terminal=false",
         "Categories=Game;ActionGame;",
         "Keywords=racing;race;track;editor;loop;",
+        f"MimeType={MIME_TYPE};",
+        "Actions=edit;",
         "StartupNotify=true",
+        "",
+        "[Desktop Action edit]",
+        "Name=Edit track",
+        f"Exec={exec_line(command, 'edit')}",
+        "",
+    ])  # fmt: skip
+
+
+def mime_package() -> str:
+    """The shared-MIME-info package that names *.trk files (they are JSON underneath)."""
+    return "\n".join([
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        '<mime-info xmlns="http://www.freedesktop.org/standards/shared-mime-info">',
+        f'  <mime-type type="{MIME_TYPE}">',
+        "    <comment>GForce race track</comment>",
+        '    <sub-class-of type="application/json"/>',
+        f'    <icon name="{MIME_ICON}"/>',
+        '    <glob pattern="*.trk"/>',
+        "  </mime-type>",
+        "</mime-info>",
         "",
     ])  # fmt: skip
 
@@ -117,6 +170,29 @@ def icon_pixels(size: int = ICON_SIZE) -> np.ndarray:
     return (np.clip(img, 0, 1) * 255).astype(np.uint8)
 
 
+def track_file_icon_pixels(size: int = ICON_SIZE) -> np.ndarray:
+    """(size, size, 4) uint8: a sheet of paper with a folded corner carrying the game's loop."""
+    y, x = (np.mgrid[0:size, 0:size] + 0.5) / size * 2 - 1
+    img = np.zeros((size, size, 4))
+    fold = 0.34  # the folded corner's size, top right
+    sheet = (np.abs(x) <= 0.72) & (np.abs(y) <= 0.92) & (x - y <= 0.72 + 0.92 - fold)
+    corner = (x - y > 0.72 + 0.92 - fold) & (x <= 0.72) & (y >= -0.92)
+    img[sheet, :3] = np.stack((0.93 - 0.05 * y, 0.94 - 0.05 * y, 0.96 - 0.04 * y), -1)[sheet]
+    img[sheet, 3] = 1.0
+    img[corner & (x - y <= 0.72 + 0.92), :] = (0.74, 0.76, 0.8, 1.0)
+    border = sheet & ((np.abs(x) > 0.69) | (np.abs(y) > 0.89))
+    img[border, :3] = (0.55, 0.58, 0.64)
+    # the game's own icon, shrunk onto the sheet's lower part
+    small = size * 5 // 8
+    logo = icon_pixels(small).astype(np.float64) / 255.0
+    top, left = size - small - size // 8, (size - small) // 2
+    area = img[top:top + small, left:left + small]
+    a = logo[..., 3:]
+    area[..., :3] = area[..., :3] * (1 - a) + logo[..., :3] * a
+    area[..., 3:] = np.maximum(area[..., 3:], a)
+    return (np.clip(img, 0, 1) * 255).astype(np.uint8)
+
+
 def png_bytes(rgba: np.ndarray) -> bytes:
     h, w, _ = rgba.shape
     raw = np.concatenate((np.zeros((h, 1), np.uint8), rgba.reshape(h, w * 4)), axis=1).tobytes()
@@ -129,14 +205,23 @@ def png_bytes(rgba: np.ndarray) -> bytes:
             + chunk(b"IEND", b""))  # fmt: skip
 
 
-def _refresh_menu() -> None:
-    tool = shutil.which("update-desktop-database")
-    if tool:
-        subprocess.run([tool, str(entry_path().parent)], capture_output=True, check=False)
+def _refresh_caches() -> None:
+    """The menu's and the MIME database's caches, by their own tools where they exist: the
+    MIME cache is rebuilt from the packages folder (uninstalled packages drop out)."""
+    steps = (("update-desktop-database", entry_path().parent),
+             ("update-mime-database", mime_package_path().parent.parent))  # fmt: skip
+    for name, folder in steps:
+        tool = shutil.which(name)
+        if tool and folder.is_dir():
+            try:
+                subprocess.run([tool, str(folder)], capture_output=True, check=False, timeout=60)
+            except (OSError, subprocess.SubprocessError):
+                continue  # a cache left stale is refreshed by the desktop's next login
 
 
 def install() -> int:
-    """Write the icon and the menu entry (atomically); 0, or 1 with one line on stderr."""
+    """Write the icons, the file type and the menu entry (atomically); 0, or 1 with one line
+    on stderr."""
     command = launch_command()
     try:
         entry = desktop_entry(command).encode("utf-8")
@@ -144,20 +229,23 @@ def install() -> int:
         shown = display_name(command[0])
         print(f"{shown}: cannot be named in a menu entry (not UTF-8)", file=sys.stderr)
         return 1
+    contents = [png_bytes(icon_pixels()), png_bytes(track_file_icon_pixels()),
+                mime_package().encode("utf-8"), entry]  # fmt: skip
     try:
-        write_atomic(icon_path(), png_bytes(icon_pixels()))
-        write_atomic(entry_path(), entry)
+        for path, data in zip(installed_paths(), contents, strict=True):
+            write_atomic(path, data)
     except WriteError as err:
         print(err, file=sys.stderr)
         return 1
-    _refresh_menu()
-    print(f"installed {display_name(entry_path())} and {display_name(icon_path())}")
+    _refresh_caches()
+    print(f"installed {display_name(entry_path())}, the *.trk file type "
+          f"({display_name(mime_package_path())}) and their icons")  # fmt: skip
     return 0
 
 
 def uninstall() -> int:
     removed = []
-    for path in (entry_path(), icon_path()):
+    for path in reversed(installed_paths()):  # the entry first: nothing points at a lost icon
         try:
             path.unlink()
             removed.append(display_name(path))
@@ -166,6 +254,6 @@ def uninstall() -> int:
         except OSError as err:
             print(f"{display_name(path)}: cannot remove: {os_reason(err)}", file=sys.stderr)
             return 1
-    _refresh_menu()
-    print("removed " + (" and ".join(removed) if removed else "nothing (not installed)"))
+    _refresh_caches()
+    print("removed " + (", ".join(removed) if removed else "nothing (not installed)"))
     return 0

@@ -140,10 +140,13 @@ def test_export_to_an_unknown_format_is_a_usage_error(tmp_path, capsys):
     assert not (tmp_path / "x.stl").exists() and ".stl" in capsys.readouterr().err
 
 
-def exec_argv(entry: Path) -> list[str]:
-    """The command of a menu entry, read as the Desktop Entry spec says (independently of the
-    code that wrote it): string escapes first, then double-quoted arguments, then %%."""
-    line = next(x for x in entry.read_text("utf-8").splitlines() if x.startswith("Exec="))
+def exec_argv(entry: Path, file: str | None = None, group: str = "Desktop Entry") -> list[str]:
+    """The command of a menu entry (or of its action's `group`), read as the Desktop Entry spec
+    says (independently of the code that wrote it): string escapes first, then double-quoted
+    arguments, then the field code %f (the file opened; gone when there is none), then %%."""
+    lines = entry.read_text("utf-8").splitlines()
+    start = lines.index(f"[{group}]")
+    line = next(x for x in lines[start:] if x.startswith("Exec="))
     value, i, unescaped = line[5:], 0, []
     string_escapes = {"s": " ", "n": "\n", "t": "\t", "r": "\r", "\\": "\\"}
     while i < len(value):
@@ -176,7 +179,8 @@ def exec_argv(entry: Path) -> list[str]:
     assert not quoted, f"unterminated quote in {line!r}"
     if arg is not None:
         argv.append(arg)
-    return [a.replace("%%", "%") for a in argv]
+    argv = [file if a == "%f" else a for a in argv]
+    return [a.replace("%%", "%") for a in argv if a is not None]
 
 
 def validate_entry(entry: Path) -> None:

@@ -161,3 +161,56 @@ def fake_car(**kw):
     state = dict(speed=30.0, engine_temp=0.5, boosting=False, overheated=False)
     state.update(kw)
     return SimpleNamespace(state=SimpleNamespace(**state))
+
+
+# --- desktop: the *.trk file type -------------------------------------------------------------
+@pytest.fixture
+def xdg(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "share"))
+    return tmp_path / "share"
+
+
+def test_install_desktop_registers_trk_files_and_uninstall_removes_every_trace(xdg, capsys):
+    import shutil
+    import xml.etree.ElementTree as ET
+
+    from gforce import desktop
+    from gforce.cli import build_parser, with_default_command
+
+    from .test_cli import exec_argv, validate_entry
+
+    assert desktop.install() == 0
+    entry = xdg / "applications" / "gforce.desktop"
+    package = xdg / "mime" / "packages" / "gforce-track.xml"
+    icon = xdg / "icons" / "hicolor" / "256x256" / "mimetypes" / "application-x-gforce-track.png"
+    assert icon.read_bytes().startswith(b"\x89PNG")
+    ns = {"m": "http://www.freedesktop.org/standards/shared-mime-info"}
+    kind = ET.parse(package).getroot().find("m:mime-type", ns)
+    assert kind.get("type") == "application/x-gforce-track"
+    assert kind.find("m:glob", ns).get("pattern") == "*.trk"
+    assert "MimeType=application/x-gforce-track;" in entry.read_text("utf-8")
+    validate_entry(entry)
+    # Opened from the file manager, a track is raced; the entry's action edits it.
+    track = "/home/me/tracks/my loop.trk"
+    opened, edited = exec_argv(entry, track), exec_argv(entry, track, "Desktop Action edit")
+    assert opened[-1] == edited[-1] == track and edited[-2] == "edit"
+    parser = build_parser()
+    race = parser.parse_args(with_default_command(opened[1:]))
+    edit = parser.parse_args(with_default_command(edited[1:]))
+    assert (race.command, race.track) == ("play", track)
+    assert (edit.command, edit.track) == ("edit", track)
+    assert exec_argv(entry) == opened[:-1]  # from the menu, with no file: the game alone
+    refreshed = shutil.which("update-mime-database") is not None
+    globs = xdg / "mime" / "globs2"
+    if refreshed:
+        assert "application/x-gforce-track:*.trk" in globs.read_text()
+
+    assert desktop.uninstall() == 0
+    assert not any(p.exists() for p in (entry, package, icon, desktop.icon_path()))
+    if refreshed:  # the caches were rebuilt without the type
+        assert "gforce" not in globs.read_text()
+    menu_cache = xdg / "applications" / "mimeinfo.cache"
+    if shutil.which("update-desktop-database"):
+        assert "gforce" not in menu_cache.read_text()
+    assert "nothing" not in capsys.readouterr().out
+    assert desktop.uninstall() == 0 and "nothing" in capsys.readouterr().out
