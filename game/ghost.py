@@ -61,9 +61,10 @@ class Ghost:
         return len(self.controls)
 
     @classmethod
-    def from_lap(cls, lap: LapRecording, track: Track) -> Ghost:
+    def from_lap(cls, lap: LapRecording, track: Track, track_hash: str | None = None) -> Ghost:
+        """The ghost of a recorded lap on `track` (whose content hash the caller may know)."""
         controls = np.array(lap.controls, dtype=np.float64).reshape(-1, 5)
-        return cls(content_hash(track), track.name, float(lap.time), lap.start.copy(),
+        return cls(track_hash or content_hash(track), track.name, float(lap.time), lap.start.copy(),
                    float(lap.start_s), float(lap.elapsed), controls)  # fmt: skip
 
     def step_controls(self, i: int) -> Controls:
