@@ -47,6 +47,7 @@ class Resources:
     settings: Settings = field(default_factory=Settings)
     hud: HudFrame = field(default_factory=HudFrame)
     race: object = None  # gforce.systems.race.RaceState
+    audio: object = None  # gforce.audio.mixer.AudioBackend (None: silent, as in tests)
     tool: object = None  # gforce.editor.tool.EditorTool
 
 
@@ -68,6 +69,7 @@ def make_resources(document: TrackDocument, mode: Mode, size=(1280, 720),
 def build_world(res: Resources, window=None, renderer=None) -> dict:
     """A fresh esper world with every system, each given only the resources it uses; returns
     the systems by name. Without a window or renderer it runs headless (tests)."""
+    from .audio.mixer import SilentBackend
     from .systems.camera import CameraSystem
     from .systems.editing import CommandSystem, EditorSystem
     from .systems.gamepad import PadSystem
@@ -78,6 +80,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     from .systems.race import RaceSystem
     from .systems.regen import RegenerationSystem
     from .systems.render import RenderSystem
+    from .systems.sound import SoundSystem
     from .systems.ui import DialogSystem
 
     esper.switch_world("default")  # a fresh world, even after a previous game (tests)
@@ -97,6 +100,8 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
         "controls": RaceControlSystem(ui, res.intents, res.input),
         "physics": PhysicsSystem(ui, res.clock, res.race, bus),
         "race": RaceSystem(ui, res.clock, res.view, doc, res.race, res.stats, res.settings, bus),
+        "sound": SoundSystem(ui, res.clock, res.race, res.settings, bus,
+                             res.audio or SilentBackend()),  # fmt: skip
         "camera": CameraSystem(ui, res.view, res.clock),
         "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud),
     }
@@ -107,7 +112,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     if renderer is not None:
         systems["render"] = RenderSystem(ui, res.view, res.clock, doc, res.hud, renderer, bus)
     order = ["input", "dialogs", "modes", "pad", "editor", "commands", "regen", "controls",
-             "physics", "race", "camera", "hud", "render"]  # fmt: skip
+             "physics", "race", "sound", "camera", "hud", "render"]  # fmt: skip
     for priority, name in zip(range(len(order), 0, -1), order, strict=True):
         if name in systems:
             esper.add_processor(systems[name], priority=priority)
@@ -134,12 +139,14 @@ class Game:
 
     def __init__(self, document: TrackDocument, mode: Mode = Mode.RACE, size=(1280, 720),
                  fullscreen=False, offscreen=False, autopilot=False):  # fmt: skip
+        from .audio.mixer import open_audio
         from .gfx.renderer import Renderer
         from .window import open_window
 
         self.window = open_window(size=size, fullscreen=fullscreen, offscreen=offscreen,
                                   title=document.title())  # fmt: skip
         self.renderer = Renderer(self.window)
+        self.audio = open_audio()  # SDL's audio device, or silence after one line
         self.start(document, mode, autopilot)
         # Everything made so far lives for the whole game: keep it out of the collector's
         # full passes, which otherwise stall a frame for 15 ms now and then.
@@ -153,6 +160,7 @@ class Game:
               autopilot: bool = False) -> None:  # fmt: skip
         """A new game in this window: new resources and a new ECS world for `document`."""
         self.res = make_resources(document, mode, self.window.size, autopilot)
+        self.res.audio = self.audio
         self.systems = build_world(self.res, self.window, self.renderer)
 
     @property
@@ -171,6 +179,7 @@ class Game:
         self.frames += 1
 
     def close(self) -> None:
+        self.audio.close()
         self.renderer.delete()
         self.window.close()
 
