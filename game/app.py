@@ -49,16 +49,19 @@ class Resources:
     race: object = None  # gforce.systems.race.RaceState
     audio: object = None  # gforce.audio.mixer.AudioBackend (None: silent, as in tests)
     tool: object = None  # gforce.editor.tool.EditorTool
+    recorder: object = None  # gforce.replay.RunRecorder: the run being raced, for replays
 
 
 def make_resources(document: TrackDocument, mode: Mode, size=(1280, 720),
                    autopilot: bool = False) -> Resources:  # fmt: skip
     from .editor.tool import EditorTool
     from .gfx.camera import ChaseCamera, OrbitCamera
+    from .replay import RunRecorder
     from .systems.race import RaceState
 
     res = Resources(document.bus, document, Ui(mode, document.bus), status=document.status)
     res.view = View(size=tuple(size), orbit=OrbitCamera(), chase=ChaseCamera())
+    res.recorder = RunRecorder()
     res.view.orbit.frame([p.pos for p in document.track.points])
     res.settings.autopilot = autopilot
     res.race = RaceState()
@@ -80,6 +83,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     from .systems.race import RaceSystem
     from .systems.regen import RegenerationSystem
     from .systems.render import RenderSystem
+    from .systems.replay import ReplaySystem
     from .systems.sound import SoundSystem
     from .systems.ui import DialogSystem
 
@@ -98,12 +102,14 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
         "commands": CommandSystem(bus, doc, res.tool),
         "regen": RegenerationSystem(bus, doc, res.stats, renderer),
         "controls": RaceControlSystem(ui, res.intents, res.input),
-        "physics": PhysicsSystem(ui, res.clock, res.race, bus),
+        "physics": PhysicsSystem(ui, res.clock, res.race, bus, res.recorder),
         "race": RaceSystem(ui, res.clock, res.view, doc, res.race, res.stats, res.settings, bus),
         "sound": SoundSystem(ui, res.clock, res.race, res.settings, bus,
                              res.audio or SilentBackend()),  # fmt: skip
         "camera": CameraSystem(ui, res.view, res.clock),
         "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud),
+        "replay": ReplaySystem(ui, res.intents, res.input, res.clock, res.view, doc, res.race,
+                               res.recorder, res.hud, bus),  # fmt: skip
     }
     systems["pad"] = PadSystem(ui, res.intents, res.clock, res.status, bus,
                                systems["modes"].pause_menu, window)  # fmt: skip
@@ -112,7 +118,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     if renderer is not None:
         systems["render"] = RenderSystem(ui, res.view, res.clock, doc, res.hud, renderer, bus)
     order = ["input", "dialogs", "modes", "pad", "editor", "commands", "regen", "controls",
-             "physics", "race", "sound", "camera", "hud", "render"]  # fmt: skip
+             "physics", "race", "sound", "camera", "hud", "replay", "render"]  # fmt: skip
     for priority, name in zip(range(len(order), 0, -1), order, strict=True):
         if name in systems:
             esper.add_processor(systems[name], priority=priority)
@@ -195,10 +201,28 @@ def open_document(track_path: str, bus: EventBus, status: Status, recovery=None)
     return None
 
 
+def open_replay(path: str, bus: EventBus, status: Status):
+    """A replay file and a document of the track it carries, or (None, None) after printing
+    one line."""
+    from .replay import ReplayError, load_replay
+
+    try:
+        replay = load_replay(path)
+        return replay, TrackDocument(replay.track, None, bus, status)
+    except ReplayError as err:
+        print(files.display_name(str(err)), file=sys.stderr)
+    except TrackError as err:  # its track cannot be built
+        print(files.display_name(f"{path}: track: {err}"), file=sys.stderr)
+    except MemoryError:
+        print(f"{files.display_name(path)}: too big to build", file=sys.stderr)
+    return None, None
+
+
 def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=(1280, 720), fullscreen=False,
             offscreen=False, frames=None, autopilot=False, stats_path=None,
-            screenshot_path=None, **_ignored) -> int:  # fmt: skip
-    """mode: Mode, or the command's name ("play", "edit")."""
+            screenshot_path=None, replay_path=None, **_ignored) -> int:  # fmt: skip
+    """mode: Mode, or the command's name ("play", "edit"); replay_path: watch that replay
+    file (on the track it carries) instead."""
     from .recovery import RecoveryStore
 
     if not isinstance(mode, Mode):
@@ -209,9 +233,14 @@ def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=(1280, 720), ful
         print(f"gforce: cannot open a window: {problem}", file=sys.stderr)
         return 1
     interactive = not offscreen and frames is None
-    recovery = RecoveryStore() if interactive else None
+    recovery = RecoveryStore() if interactive and replay_path is None else None
     try:
-        document = open_document(track_path, bus, status, recovery)
+        replay = None
+        if replay_path is not None:
+            replay, document = open_replay(replay_path, bus, status)
+            mode = Mode.REPLAY
+        else:
+            document = open_document(track_path, bus, status, recovery)
         if document is None:
             return 1
         try:
@@ -223,8 +252,10 @@ def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=(1280, 720), ful
             print(f"gforce: cannot open a window: {reason} (OpenGL 3.3 is needed)",
                   file=sys.stderr)  # fmt: skip
             return 1
-        if interactive:
+        if interactive and replay is None:
             game.systems["modes"].offer_recovery()
+        if replay is not None:
+            game.systems["replay"].play(replay)
         try:
             while not game.res.ui.quit and (frames is None or game.frames < frames):
                 game.frame()

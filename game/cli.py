@@ -50,7 +50,7 @@ def _window_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--screenshot", metavar="FILE", help="save the last frame as PNG")
 
 
-COMMANDS = ("play", "edit", "check", "export", "drive", "install-desktop")
+COMMANDS = ("play", "edit", "check", "export", "drive", "replay", "install-desktop")
 TOP_LEVEL_FLAGS = ("-h", "--help", "--version")
 
 
@@ -85,6 +85,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--boost", action="store_true")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--trace", metavar="FILE", help="write every physics step as CSV")
+    p = sub.add_parser("replay", help="watch a saved replay in the window")
+    p.add_argument("file", metavar="FILE", help="a .replay file (it carries its track)")
+    p.add_argument("--size", type=_size, metavar="WxH")
+    p.add_argument("--fullscreen", action="store_true")
+    p.add_argument("--offscreen", action="store_true", help="no visible window (tests)")
+    p.add_argument("--frames", type=_positive, metavar="N", help="quit after N frames")
+    p.add_argument("--stats", metavar="FILE", help="write frame times as JSON")
+    p.add_argument("--screenshot", metavar="FILE", help="save the last frame as PNG")
     p = sub.add_parser("install-desktop", help="add GForce to the desktop menu")
     p.add_argument("--uninstall", action="store_true", help="remove the menu entry and icon")
     return ap
@@ -207,6 +215,12 @@ def main(argv: list[str] | None = None) -> int:
 
             return run_drive(args.track, laps=args.laps, boost=args.boost, json_out=args.json,
                              trace_path=args.trace)  # fmt: skip
+        if args.command == "replay":
+            from .app import run_app
+
+            return run_app(None, size=args.size, fullscreen=args.fullscreen,
+                           offscreen=args.offscreen, frames=args.frames, stats_path=args.stats,
+                           screenshot_path=args.screenshot, replay_path=args.file)  # fmt: skip
         if args.command == "install-desktop":
             from .desktop import install, uninstall
 

@@ -15,6 +15,7 @@ from gforce.components.car import Car
 from gforce.document import OpenResult, SaveResult, new_track
 from gforce.events import Request, Requested
 from gforce.intents import Key, Quit, Resize
+from gforce.replay import SaveReplay, WatchReplay
 from gforce.state import Mode
 
 from .ui import Dialog
@@ -126,6 +127,13 @@ class ModeSystem(esper.Processor):
 
         if ui.mode is Mode.RACE:
             items = [("Resume", resume), ("Restart race", then(Request.RESTART)),
+                     ("Watch replay", lambda: (resume(), self.bus.send(WatchReplay()))),
+                     ("Save replay", lambda: (resume(), self.bus.send(SaveReplay()))),
+                     ("Edit this track", then(Request.EDITOR))]  # fmt: skip
+        elif ui.mode is Mode.REPLAY:
+            items = [("Resume", resume), ("Save replay", lambda: (resume(),
+                                                                  self.bus.send(SaveReplay()))),
+                     ("Back to the race", then(Request.RESTART)),
                      ("Edit this track", then(Request.EDITOR))]  # fmt: skip
         else:
             items = [("Resume", resume), ("Race this track", then(Request.RACE)),

@@ -57,8 +57,9 @@ class PhysicsSystem(esper.Processor):
     """Steps the race simulation; the Car entity shows its current and previous states. Each
     step's race events, then its car events (gforce.physics.car.Event), go on the bus."""
 
-    def __init__(self, ui, clock, race_state, bus):
+    def __init__(self, ui, clock, race_state, bus, recorder=None):
         self.ui, self.clock, self.race, self.bus = ui, clock, race_state, bus
+        self.recorder = recorder  # gforce.replay.RunRecorder: every step's controls, for replays
         self.steps = FixedSteps()  # the same accumulator as every RaceSim driver
 
     def process(self) -> None:
@@ -68,6 +69,8 @@ class PhysicsSystem(esper.Processor):
         n = self.steps.take(self.clock.dt)
         for _, car in esper.get_component(Car):
             for _ in range(n):
+                if self.recorder is not None:
+                    self.recorder.record(sim, car.controls)
                 events = sim.step(car.controls)
                 car.controls.reset = False
                 car.state, car.previous = sim.car, sim.previous

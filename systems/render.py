@@ -108,7 +108,8 @@ class RenderSystem(esper.Processor):
             pos, fwd, up = interpolated_pose(car, self.clock.alpha)
             car_matrix = mat.from_frame(pos, fwd, up)
             break
-        racing = self.ui.mode is Mode.RACE
-        overlays = [] if racing else editor_overlays(self.document.track.checkpoints)
+        racing = self.ui.mode in (Mode.RACE, Mode.REPLAY)  # a replay shows the race's gates
+        editing = self.ui.mode is Mode.EDITOR  # the menu shows the track without its points
+        overlays = editor_overlays(self.document.track.checkpoints) if editing else []
         self.renderer.draw_frame(self.view.camera, car_matrix, gates() if racing else [],
                                  overlays, self.hud_frame.hud, chunks=self._table)  # fmt: skip

@@ -302,10 +302,30 @@ class HudRenderer:
             go = not isinstance(hud.countdown, int) or hud.countdown <= 0
             label = "GO!" if go else str(hud.countdown)
             self.text(label, w / 2, h * 0.4, 180, GREEN if go else AMBER, "mc", shadow=True)
+        if hud.replay:
+            self._replay_bar(hud, w, h, k)
         if hud.menu:
             self._menu(hud, w, h, k)
         if hud.help:
             self._help(hud, w, h, k)
+
+    def _replay_bar(self, hud: Hud, w, h, k: float) -> None:
+        """A replay's time line, bottom centre above the status line: play state, time, length,
+        speed and camera over a bar filled to where the replay is."""
+        bar = hud.replay
+        pw, ph = min(w * 0.5, 640 * k), 62 * k
+        x, y = w / 2 - pw / 2, h - ph - 20 * k - (30 * k if hud.status else 0)
+        self.panel(x, y, pw, ph)
+        state = "PAUSED" if bar.paused else "REPLAY"
+        self.text(state, x + 16 * k, y + 20 * k, 18, AMBER if bar.paused else GREEN, "ml")
+        times = f"{format_time(bar.time)} / {format_time(bar.duration)}"
+        self.text(times, w / 2, y + 20 * k, 18, WHITE, "mc")
+        self.text(f"{bar.speed:g}x  {bar.camera}", x + pw - 16 * k, y + 20 * k, 18, DIM, "mr")
+        by, bw, bh = y + ph - 22 * k, pw - 32 * k, 10 * k
+        self.panel(x + 16 * k, by, bw, bh, (0.0, 0.0, 0.0, 0.5), radius=bh / 2)
+        done = min(max(bar.time / bar.duration, 0.0), 1.0) if bar.duration > 0 else 0.0
+        if done > 0.0:
+            self.panel(x + 16 * k, by, max(bh, bw * done), bh, AMBER, radius=bh / 2)
 
     def _race_panel(self, hud: Hud, k: float) -> None:
         rows = []  # (text, size, colour, right text, right colour, middle text, middle colour)
