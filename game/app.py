@@ -48,24 +48,36 @@ class Resources:
     hud: HudFrame = field(default_factory=HudFrame)
     race: object = None  # gforce.systems.race.RaceState
     audio: object = None  # gforce.audio.mixer.AudioBackend (None: silent, as in tests)
+    settings_file: Path | None = None  # where changed settings are saved (None: never)
     tool: object = None  # gforce.editor.tool.EditorTool
+    menu: object = None  # gforce.systems.menu.MenuState: the menu's screens and the results
     recorder: object = None  # gforce.replay.RunRecorder: the run being raced, for replays
+    ghost: object = None  # gforce.systems.ghost.GhostView: the ghost car (renderer, minimap)
 
 
 def make_resources(document: TrackDocument, mode: Mode, size=(1280, 720),
-                   autopilot: bool = False) -> Resources:  # fmt: skip
+                   autopilot: bool = False, settings: Settings | None = None,
+                   settings_file: Path | None = None) -> Resources:  # fmt: skip
+    """settings: the player's (gforce.settings.load), kept by the new resources and saved to
+    settings_file when they change; None: the defaults, never saved (tests)."""
     from .editor.tool import EditorTool
     from .gfx.camera import ChaseCamera, OrbitCamera
     from .replay import RunRecorder
+    from .systems.ghost import GhostView
+    from .systems.menu import MenuState
     from .systems.race import RaceState
 
     res = Resources(document.bus, document, Ui(mode, document.bus), status=document.status)
     res.view = View(size=tuple(size), orbit=OrbitCamera(), chase=ChaseCamera())
     res.recorder = RunRecorder()
     res.view.orbit.frame([p.pos for p in document.track.points])
+    if settings is not None:
+        res.settings, res.settings_file = settings, settings_file
     res.settings.autopilot = autopilot
     res.race = RaceState()
+    res.ghost = GhostView()
     res.tool = EditorTool(document, res.view.orbit)
+    res.menu = MenuState()
     return res
 
 
@@ -76,14 +88,19 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     from .systems.camera import CameraSystem
     from .systems.editing import CommandSystem, EditorSystem
     from .systems.gamepad import PadSystem
+    from .systems.ghost import GhostSystem
     from .systems.hud import HudSystem
     from .systems.input import InputSystem
+    from .systems.medals import MedalSystem
+    from .systems.menu import MenuHudSystem, MenuSystem
+    from .systems.minimap import MinimapSystem
     from .systems.modes import ModeSystem
     from .systems.physics import PhysicsSystem, RaceControlSystem
     from .systems.race import RaceSystem
     from .systems.regen import RegenerationSystem
     from .systems.render import RenderSystem
     from .systems.replay import ReplaySystem
+    from .systems.settings import SettingsSystem
     from .systems.sound import SoundSystem
     from .systems.ui import DialogSystem
 
@@ -99,15 +116,23 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
                             doc.recovery),  # fmt: skip
         "editor": EditorSystem(ui, res.intents, res.input, res.view, res.clock, res.tool, bus,
                                res.stats),  # fmt: skip
+        "menu": MenuSystem(ui, res.intents, res.input, res.view, res.clock, doc, res.tool,
+                           res.race, res.settings, res.menu, bus),  # fmt: skip
+        "menu_hud": MenuHudSystem(ui, doc, res.menu, res.settings, res.hud),
         "commands": CommandSystem(bus, doc, res.tool),
         "regen": RegenerationSystem(bus, doc, res.stats, renderer),
-        "controls": RaceControlSystem(ui, res.intents, res.input),
+        "controls": RaceControlSystem(ui, res.intents, res.input, res.settings),
         "physics": PhysicsSystem(ui, res.clock, res.race, bus, res.recorder),
         "race": RaceSystem(ui, res.clock, res.view, doc, res.race, res.stats, res.settings, bus),
+        "ghost": GhostSystem(ui, doc, res.race, res.settings, res.ghost, bus),
+        "medals": MedalSystem(ui, doc, res.race, bus),
         "sound": SoundSystem(ui, res.clock, res.race, res.settings, bus,
                              res.audio or SilentBackend()),  # fmt: skip
         "camera": CameraSystem(ui, res.view, res.clock),
         "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud),
+        "minimap": MinimapSystem(ui, doc, res.race, res.hud, bus, res.ghost),
+        "settings": SettingsSystem(res.settings, res.view, ui, res.intents, res.clock,
+                                   res.status, res.hud, window, res.settings_file),  # fmt: skip
         "replay": ReplaySystem(ui, res.intents, res.input, res.clock, res.view, doc, res.race,
                                res.recorder, res.hud, bus),  # fmt: skip
     }
@@ -116,9 +141,11 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     if window is not None:
         systems["input"] = InputSystem(window, res.input, res.intents)
     if renderer is not None:
-        systems["render"] = RenderSystem(ui, res.view, res.clock, doc, res.hud, renderer, bus)
-    order = ["input", "dialogs", "modes", "pad", "editor", "commands", "regen", "controls",
-             "physics", "race", "sound", "camera", "hud", "replay", "render"]  # fmt: skip
+        systems["render"] = RenderSystem(ui, res.view, res.clock, doc, res.hud, renderer, bus,
+                                         res.ghost)  # fmt: skip
+    order = ["input", "dialogs", "menu", "modes", "pad", "editor", "commands", "regen",
+             "controls", "physics", "race", "ghost", "medals", "sound", "camera", "hud",
+             "minimap", "menu_hud", "settings", "replay", "render"]  # fmt: skip
     for priority, name in zip(range(len(order), 0, -1), order, strict=True):
         if name in systems:
             esper.add_processor(systems[name], priority=priority)
@@ -144,13 +171,18 @@ class Game:
     """
 
     def __init__(self, document: TrackDocument, mode: Mode = Mode.RACE, size=(1280, 720),
-                 fullscreen=False, offscreen=False, autopilot=False):  # fmt: skip
+                 fullscreen=False, offscreen=False, autopilot=False,
+                 settings: Settings | None = None, settings_file=None):  # fmt: skip
         from .audio.mixer import open_audio
         from .gfx.renderer import Renderer
         from .window import open_window
 
+        # The settings outlive a game in this window (start() makes a new one on them).
+        self.settings = settings if settings is not None else Settings()
+        self.settings_file = settings_file if settings is not None else None
         self.window = open_window(size=size, fullscreen=fullscreen, offscreen=offscreen,
-                                  title=document.title())  # fmt: skip
+                                  title=document.title(), vsync=self.settings.vsync,
+                                  samples=None if self.settings.antialias else 0)  # fmt: skip
         self.renderer = Renderer(self.window)
         self.audio = open_audio()  # SDL's audio device, or silence after one line
         self.start(document, mode, autopilot)
@@ -165,7 +197,8 @@ class Game:
     def start(self, document: TrackDocument, mode: Mode = Mode.RACE,
               autopilot: bool = False) -> None:  # fmt: skip
         """A new game in this window: new resources and a new ECS world for `document`."""
-        self.res = make_resources(document, mode, self.window.size, autopilot)
+        self.res = make_resources(document, mode, self.window.size, autopilot, self.settings,
+                                  self.settings_file)  # fmt: skip
         self.res.audio = self.audio
         self.systems = build_world(self.res, self.window, self.renderer)
 
@@ -218,16 +251,26 @@ def open_replay(path: str, bus: EventBus, status: Status):
     return None, None
 
 
-def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=(1280, 720), fullscreen=False,
+def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=None, fullscreen=False,
             offscreen=False, frames=None, autopilot=False, stats_path=None,
             screenshot_path=None, replay_path=None, **_ignored) -> int:  # fmt: skip
-    """mode: Mode, or the command's name ("play", "edit"); replay_path: watch that replay
-    file (on the track it carries) instead."""
+    """mode: Mode, or the command's name ("play", "edit", "menu"); replay_path: watch that replay
+    file (on the track it carries) instead. The player's saved settings apply;
+    a size or full screen given here wins over theirs (an offscreen window ignores theirs)."""
+    from . import settings as saved_settings
     from .recovery import RecoveryStore
 
     if not isinstance(mode, Mode):
-        mode = Mode.EDITOR if mode in ("edit", "editor") else Mode.RACE
+        mode = {"edit": Mode.EDITOR, "editor": Mode.EDITOR, "menu": Mode.MENU}.get(mode, Mode.RACE)
     bus, status = EventBus(), Status()
+    loaded = saved_settings.load()
+    if loaded.warning:
+        print(loaded.warning, file=sys.stderr)
+        status.show(loaded.warning, 10.0)
+    if not offscreen:
+        size = size or loaded.settings.window_size
+        fullscreen = fullscreen or loaded.settings.fullscreen
+    size = size or (1280, 720)
     problem = None if offscreen else missing_display()
     if problem:
         print(f"gforce: cannot open a window: {problem}", file=sys.stderr)
@@ -244,7 +287,8 @@ def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=(1280, 720), ful
         if document is None:
             return 1
         try:
-            game = Game(document, mode, size, fullscreen, offscreen, autopilot)
+            game = Game(document, mode, size, fullscreen, offscreen, autopilot, loaded.settings,
+                        saved_settings.settings_path())  # fmt: skip
         except Exception as err:  # SDL, EGL/GLX or the driver: one clear line, not a traceback
             if not _platform_error(err):
                 raise

@@ -41,7 +41,8 @@ def _positive(text: str) -> int:
 
 def _window_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("track", nargs="?", help="track file (default: the default circuit)")
-    p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH")
+    p.add_argument("--size", type=_size, metavar="WxH",
+                   help="window size (default: the size saved in the settings)")  # fmt: skip
     p.add_argument("--fullscreen", action="store_true")
     p.add_argument("--offscreen", action="store_true", help="no visible window (tests)")
     p.add_argument("--frames", type=_positive, metavar="N", help="quit after N frames")
@@ -181,9 +182,15 @@ def cmd_export(track_path: str, out: str) -> int:
 
 
 def cmd_window(args: argparse.Namespace, mode: str) -> int:
+    """mode "menu": a plain `gforce` (no command, no track) opens the main menu over the
+    track raced last; "play" and "edit" go straight into the race or the editor."""
     from .app import run_app
 
     track = args.track or str(resources.default_track())
+    if mode == "menu":
+        from .catalog import last_track
+
+        track = str(last_track() or track)
     return run_app(
         track_path=track,
         mode=mode,
@@ -200,7 +207,9 @@ def cmd_window(args: argparse.Namespace, mode: str) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    argv = with_default_command(sys.argv[1:] if argv is None else list(argv))
+    argv = list(sys.argv[1:] if argv is None else argv)
+    explicit = bool(argv) and argv[0] in COMMANDS  # `gforce play` races; a bare `gforce`: menu
+    argv = with_default_command(argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: 2 for usage errors, 0 for --help
@@ -225,7 +234,8 @@ def main(argv: list[str] | None = None) -> int:
             from .desktop import install, uninstall
 
             return uninstall() if args.uninstall else install()
-        return cmd_window(args, args.command or "play")
+        menu = args.command == "play" and not explicit and args.track is None
+        return cmd_window(args, "menu" if menu else args.command or "play")
     except UsageError as err:
         parser.print_usage(sys.stderr)
         say(f"gforce: error: {err}", sys.stderr)

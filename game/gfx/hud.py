@@ -15,9 +15,10 @@ import pygame
 from .buffers import GpuMesh
 from .gl import GL
 from .menu_layout import MIN_WIDTH, ROW_HALF, TITLE_Y, menu_layout, ui_scale
-from .scene import Hud
+from .scene import Hud, Minimap
 from .shaders import Program
 from .textfit import Fitted, fit_text
+from .thumbnails import Thumbnails
 
 VERTEX = np.dtype([("pos", np.float32, 2), ("uv", np.float32, 2), ("color", np.uint8, 4),
                    ("box", np.float32, 4), ("radius", np.float32)])  # fmt: skip
@@ -32,6 +33,10 @@ AMBER = (1.0, 0.76, 0.18, 1.0)
 GREEN = (0.35, 0.92, 0.45, 1.0)
 RED = (1.0, 0.33, 0.3, 1.0)
 PANEL = (0.04, 0.05, 0.08, 0.58)
+GHOST = (0.55, 0.8, 1.0, 0.75)  # the ghost car's colour on the minimap
+MINIMAP_SIDE = 190  # pixels at 720 px height
+MEDAL_COLORS = {"AUTHOR": (0.45, 0.85, 1.0, 1.0), "GOLD": (1.0, 0.82, 0.25, 1.0),
+                "SILVER": (0.82, 0.86, 0.92, 1.0), "BRONZE": (0.86, 0.56, 0.32, 1.0)}  # fmt: skip
 SHADOW = (0.0, 0.0, 0.0, 0.6)
 # Menu text sizes (at 720 px height) and the floors they may shrink to before a title wraps
 # onto two lines or anything is elided; margins inside the panel on each side.
@@ -57,6 +62,16 @@ def _diff_text(d: float | None) -> tuple[str | None, tuple]:
 
 def format_diff(d: float) -> str:
     return f"{'-' if d < 0 else '+'}{abs(d):.3f}"
+
+
+KM_PER_MILE = 1.609344
+
+
+def speed_text(kmh: float, unit: str = "km/h") -> tuple[str, str]:
+    """The speedometer's number and unit: km/h, or "mph" converted."""
+    if unit == "mph":
+        return f"{abs(kmh) / KM_PER_MILE:.0f}", "mph"
+    return f"{abs(kmh):.0f}", "km/h"
 
 
 class GlyphAtlas:
@@ -189,6 +204,10 @@ class HudRenderer:
         self.menu_rect: tuple[float, float, float, float] | None = None  # x, y, w, h drawn
         self.menu_title: Fitted | None = None  # the menu title as drawn: size and lines
         self._fits: OrderedDict[tuple, Fitted] = OrderedDict()
+        self.thumbnails = Thumbnails()  # the track browser's pictures, by content hash
+        self.thumbs_wanted: list[tuple] = []  # (key, track) drawn without one this frame
+        self._images: list[tuple[int, tuple]] = []  # (texture, (x, y, w, h, radius))
+        self._image_gpu: GpuMesh | None = None
 
     # --- primitives (pixels, y down) ----------------------------------------------------------
     def _add(self, rects, uvs, colors, radius: float) -> None:
@@ -279,14 +298,19 @@ class HudRenderer:
         if self.atlas.generation != generation:  # the atlas started over: earlier uvs are stale
             self._build(hud, size, time_s)
         self._flush(size)
+        self._flush_images(size)
+        self.thumbnails.pump(self.thumbs_wanted, budget=1)  # one a frame: the menu never stalls
 
     def _build(self, hud: Hud, size, time_s: float) -> None:
         w, h = size
         self.k = k = ui_scale(h)
         self._blocks = []
         self.menu_rect = self.menu_title = None
+        self._images, self.thumbs_wanted = [], []
         self._race_panel(hud, k)
         self._speed(hud, w, h, k, time_s)
+        if hud.minimap is not None:
+            self._minimap(hud.minimap, w, k)
         if hud.title:
             tw = self.text_width(hud.title, 22) + 36 * k
             self.panel(w / 2 - tw / 2, 14 * k, tw, 36 * k, radius=18 * k)
@@ -302,12 +326,33 @@ class HudRenderer:
             go = not isinstance(hud.countdown, int) or hud.countdown <= 0
             label = "GO!" if go else str(hud.countdown)
             self.text(label, w / 2, h * 0.4, 180, GREEN if go else AMBER, "mc", shadow=True)
+        if hud.wrong_way:
+            flash = 0.6 + 0.4 * abs(np.sin(time_s * 5.0))
+            self.text("WRONG WAY", w / 2, h * 0.22, 64, (*RED[:3], flash), "mc", shadow=True)
+        if hud.medals:
+            self._medal_row(hud.medals, w, h, k)
         if hud.replay:
             self._replay_bar(hud, w, h, k)
+        if hud.browser or hud.settings or hud.results:
+            from .menu_screens import draw_screens
+
+            draw_screens(self, hud, w, h, k)
         if hud.menu:
             self._menu(hud, w, h, k)
         if hud.help:
             self._help(hud, w, h, k)
+
+    def _medal_row(self, medals: list[tuple[str, float]], w, h, k: float) -> None:
+        """The times to beat, in a row under the countdown: AUTHOR, GOLD, SILVER, BRONZE."""
+        cells = [(label, format_time(t)) for label, t in medals]
+        cw = max(self.text_width(f"{a}  {b}", 20) for a, b in cells) + 28 * k
+        y = h * 0.62
+        x = w / 2 - cw * len(cells) / 2
+        self.panel(x - 10 * k, y - 22 * k, cw * len(cells) + 20 * k, 44 * k, radius=22 * k)
+        for i, (label, time_text) in enumerate(cells):
+            cx = x + cw * i + 14 * k
+            self.text(label, cx, y, 16, MEDAL_COLORS.get(label, DIM), "ml")
+            self.text(time_text, cx + cw - 28 * k, y, 20, WHITE, "mr")
 
     def _replay_bar(self, hud: Hud, w, h, k: float) -> None:
         """A replay's time line, bottom centre above the status line: play state, time, length,
@@ -336,7 +381,8 @@ class HudRenderer:
             rows.append((format_time(hud.lap_time), 46, WHITE, None, None, None, None))
         if hud.best_lap is not None or hud.last_lap is not None:
             rows.append(("BEST", 18, DIM, format_time(hud.best_lap), WHITE, None, None))
-            rows.append(("LAST", 18, DIM, format_time(hud.last_lap), WHITE, None, None))
+            rows.append(("LAST", 18, DIM, format_time(hud.last_lap), WHITE, hud.medal,
+                         MEDAL_COLORS.get(hud.medal, DIM)))  # fmt: skip
         splits = hud.splits[-6:]
         if any(sp.diff is not None or sp.diff_previous is not None for sp in splits):
             rows.append(("", 14, DIM, "best", DIM, "last lap", DIM))
@@ -365,18 +411,19 @@ class HudRenderer:
         x, y = w - pw - 20 * k, h - ph - 20 * k - (30 * k if hud.status else 0)
         self.panel(x, y, pw, ph)
         if hud.speed is not None:
-            self.text(f"{abs(hud.speed):.0f}", x + pw - 82 * k, y + 56 * k, 78, WHITE, "br")
-            self.text("km/h", x + pw - 18 * k, y + 50 * k, 22, DIM, "br")
+            number, unit = speed_text(hud.speed, hud.speed_unit)
+            self.text(number, x + pw - 82 * k, y + 56 * k, 78, WHITE, "br")
+            self.text(unit, x + pw - 18 * k, y + 50 * k, 22, DIM, "br")
         if hud.engine_temp is None:
             return
         t = min(max(hud.engine_temp, 0.0), 1.0)
         by, bw, bh = y + ph - 34 * k, pw - 32 * k, 12 * k
-        label, col = "ENGINE", DIM
+        label, col = "HEAT", DIM  # the boost heats the engine: this is not engine power
         if hud.overheated:
             flash = 0.55 + 0.45 * abs(np.sin(time_s * 6.0))
             label, col = "OVERHEATED", (RED[0], RED[1], RED[2], flash)
         elif hud.boosting:
-            label, col = "BOOST", AMBER
+            label, col = "HEAT · BOOST", AMBER
         self.text(label, x + 16 * k, by - 6 * k, 16, col, "bl")
         self.text(f"{t * 100:.0f}%", x + pw - 16 * k, by - 6 * k, 16, DIM, "br")
         self.panel(x + 16 * k, by, bw, bh, (0.0, 0.0, 0.0, 0.5), radius=bh / 2)
@@ -385,6 +432,25 @@ class HudRenderer:
             mid = tuple(c0 + (c1 - c0) * t for c0, c1 in zip(cool, hot, strict=True))
             fw = max(bh, bw * t)
             self.panel(x + 16 * k, by, fw, bh, (cool, mid, mid, cool), radius=bh / 2)
+
+    def _minimap(self, m: Minimap, w, k: float) -> None:
+        """Top right: the track's outline as dots close enough to read as a line, the start
+        line, the ghost and, on top, the car."""
+        side, pad = MINIMAP_SIDE * k, 12 * k
+        x, y = w - side - 20 * k, 20 * k
+        self.panel(x, y, side, side)
+        inner, origin = side - 2 * pad, np.array((x + pad, y + pad))
+        dot = max(2.0, 3.0 * k)
+        points = m.outline * inner + origin
+        self._add(np.hstack((points - dot / 2, points + dot / 2)), self.atlas.white_uv,
+                  (0.86, 0.89, 0.95, 0.85), dot / 2)  # fmt: skip
+        marks = ((m.start, 2.2, WHITE), (m.ghost, 3.2, GHOST), (m.car, 4.0, (0, 0, 0, 0.8)),
+                 (m.car, 3.0, AMBER))  # fmt: skip
+        for where, size, color in marks:
+            if where is not None:
+                cx, cy = np.asarray(where) * inner + origin
+                r = size * dot / 2
+                self.panel(cx - r, cy - r, 2 * r, 2 * r, color, radius=r)
 
     def _menu(self, hud: Hud, w, h, k: float) -> None:
         """The panel hugs its text up to menu_layout's widest; rows sit where the layout says
@@ -432,6 +498,38 @@ class HudRenderer:
             ry = y + 74 * k + line * i
             self.text(keys, x + 30 * k + key_w, ry, 20, AMBER, "mr")
             self.text(action, x + 50 * k + key_w, ry, 20, WHITE, "ml")
+
+    def image(self, tex: int, x, y, w, h, radius: float = 0.0) -> None:
+        """A textured quad (a GL texture, top row first) drawn over this frame's panels."""
+        self._images.append((tex, (x, y, w, h, radius)))
+
+    def _flush_images(self, size) -> None:
+        """The textured quads: one upload, one draw per texture, with the panels' shader."""
+        if not self._images:
+            return
+        blocks, self._blocks = self._blocks, []
+        for _, (x, y, w, h, radius) in self._images:
+            self._add((x, y, x + w, y + h), (0.0, 0.0, 1.0, 1.0), WHITE, min(radius, w / 2, h / 2))
+        verts, self._blocks = self._vertices(), blocks
+        if self._image_gpu is None:
+            self._image_gpu = GpuMesh(verts, dynamic=True)
+        else:
+            self._image_gpu.upload(verts)
+        p = self.program.use()
+        p.set_vec2("u_size", size)
+        p.set_int("u_tex", 0)
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        GL.glDisable(GL.GL_DEPTH_TEST)
+        GL.glDisable(GL.GL_CULL_FACE)
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+        self._image_gpu.bind()
+        for i, (tex, _) in enumerate(self._images):
+            GL.glBindTexture(GL.GL_TEXTURE_2D, tex)
+            self._image_gpu.draw(first=6 * i, count=6)
+        GL.glDisable(GL.GL_BLEND)
+        GL.glEnable(GL.GL_CULL_FACE)
+        GL.glEnable(GL.GL_DEPTH_TEST)
 
     def _vertices(self) -> np.ndarray:
         q = np.concatenate(self._blocks)
@@ -481,3 +579,6 @@ class HudRenderer:
         self.atlas.delete()
         self.gpu.delete()
         self.program.delete()
+        self.thumbnails.delete()
+        if self._image_gpu is not None:
+            self._image_gpu.delete()
