@@ -113,7 +113,25 @@ def results(out_dir: Path) -> Path:
     return save(game, out_dir, "results")
 
 
-SHOTS = {"menu": menu, "browser": browser, "results": results}
+def replay(out_dir: Path) -> Path:
+    """A run the autopilot drove on the loop, watched again: paused on the orbit camera
+    beside the car, the time line at the bottom."""
+    from gforce import resources
+    from gforce.replay import WatchReplay
+    from gforce.state import Mode
+
+    game = open_game(resources.shipped_tracks_dir() / "loop.trk", Mode.RACE)
+    game.res.settings.autopilot = True
+    game.systems["menu"].restart_race()
+    run(game, 60 * 9)  # the countdown and six seconds of driving
+    game.res.bus.send(WatchReplay())
+    run(game, 60 * 7)
+    keys(game, "c", "space")  # the orbit camera, paused
+    game.res.view.orbit.yaw, game.res.view.orbit.pitch = 120.0, 20.0
+    return save(game, out_dir, "replay")
+
+
+SHOTS = {"menu": menu, "browser": browser, "results": results, "replay": replay}
 
 
 def main(argv: list[str]) -> int:
