@@ -13,9 +13,10 @@ import math
 from collections.abc import Sequence
 
 IDLE_PITCH = 0.85  # standing still, off the throttle
-TOP_PITCH = 3.1  # at PITCH_SPEED
+TOP_PITCH = 3.05  # at PITCH_SPEED (full load and boost stay within the top layer)
 PITCH_SPEED = 110.0  # m/s: about the top speed on boost
-REV_PITCH = 0.7  # added by full throttle while standing (revving at the start line)
+REV_PITCH = 0.4  # added by full throttle while standing (revving at the start line) ...
+REV_FADE = 30.0  # ... and gone by this speed (m/s), slower than the pitch rises with speed
 LOAD_PITCH = 0.08  # added by full throttle at any speed
 PITCH_LAG = 0.1  # s: the pitch's time constant
 MAX_OCTAVES_PER_S = 2.5  # fastest glide
@@ -25,9 +26,9 @@ IDLE_VOLUME, LOAD_VOLUME, BOOST_VOLUME = 0.45, 0.4, 0.15  # engine loudness part
 
 def target_pitch(speed: float, load: float, boosting: bool = False) -> float:
     """Pitch (1 = synth.ENGINE_BASE_HZ) for a speed in m/s and a load 0..1: rises with speed
-    over the whole range, a little more on the throttle, and revs when standing."""
+    over the whole range (at any load), a little more on the throttle, and revs when standing."""
     x = min(1.0, abs(speed) / PITCH_SPEED)
-    standing = max(0.0, 1.0 - abs(speed) / 15.0)
+    standing = max(0.0, 1.0 - abs(speed) / REV_FADE)
     boost = 0.05 if boosting else 0.0
     rise = (TOP_PITCH - IDLE_PITCH) * x**0.75
     return IDLE_PITCH + rise + load * (LOAD_PITCH + REV_PITCH * standing) + boost
