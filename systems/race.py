@@ -31,6 +31,8 @@ from gforce.state import Mode
 from gforce.track.model import TrackError
 
 BANNER_SECONDS = 3.0
+WRONG_WAY_SPEED = 5.0  # m/s backwards along the road: slower is manoeuvring, not a wrong way
+WRONG_WAY_SECONDS = 1.0  # for this long before the warning shows
 RACE_EVENTS = (Go, CheckpointPassed, LapCompleted, SprintFinished, CarReset, RecordsNotSaved)
 
 
@@ -50,6 +52,7 @@ class RaceState:
     banner: Banner | None = None
     world: World | None = None
     world_stale: bool = True
+    wrong_way_for: float = 0.0  # seconds the car has been driven backwards along the road
 
 
 def entity_chunks() -> list:
@@ -141,6 +144,9 @@ class RaceSystem(esper.Processor):
                 cp.state = GateState.PASSED
             else:
                 cp.state = GateState.IDLE
+        if not self.ui.modal:
+            self.state.wrong_way_for = wrong_way_time(self.state.wrong_way_for, sim,
+                                                      self.clock.dt)  # fmt: skip
 
     def _on_race_event(self, ev) -> None:
         stats, now = self.stats, self.clock.time
@@ -184,6 +190,20 @@ def _diffs(ev) -> str:
     return "   ".join(diffs)
 
 
+def wrong_way_time(so_far: float, sim: RaceSim, dt: float) -> float:
+    """How long the car has been going backwards along the centre line, faster than
+    WRONG_WAY_SPEED: 0 once it goes forward, slows down, or the race is not running; held while
+    it flies (a crest does not restart the count)."""
+    car, race = sim.car, sim.race
+    if not race.running:
+        return 0.0
+    if not car.on_track:
+        return so_far
+    tangent = race.line.frame(car.s)[1]
+    backwards = -float(car.velocity @ tangent)
+    return so_far + dt if backwards > WRONG_WAY_SPEED else 0.0
+
+
 def race_hud(state: RaceState, car: Car, hud, now: float) -> None:
     """Fill the race part of the HUD: speed and engine, timers, splits, the banner."""
     st = car.state
@@ -195,6 +215,7 @@ def race_hud(state: RaceState, car: Car, hud, now: float) -> None:
         return
     race = state.sim.race
     counting = race.phase is RacePhase.COUNTDOWN
+    hud.wrong_way = state.wrong_way_for >= WRONG_WAY_SECONDS
     hud.lap = race.lap_number if race.closed else None
     hud.lap_time = 0.0 if counting else race.lap_time
     hud.best_lap = race.best.time if race.best else None

@@ -214,3 +214,104 @@ def test_install_desktop_registers_trk_files_and_uninstall_removes_every_trace(x
         assert "gforce" not in menu_cache.read_text()
     assert "nothing" not in capsys.readouterr().out
     assert desktop.uninstall() == 0 and "nothing" in capsys.readouterr().out
+
+
+# --- wrong way --------------------------------------------------------------------------------
+def turn_around(game: HeadlessGame, speed: float = 25.0) -> None:
+    """The car facing back down the road at speed, as after a spin."""
+    st = game.res.race.sim.car
+    st.forward = -st.forward
+    st.velocity = st.forward * speed
+
+
+def test_driving_backwards_for_a_second_warns_and_the_warning_goes_once_turned_back():
+    game = HeadlessGame(TRACKS / "default.trk")
+    game.frames(32, dt=0.1)  # the countdown is over
+    assert not game.res.hud.hud.wrong_way
+    game.res.input.held.add("w")
+    turn_around(game)
+    game.frames(5, dt=0.1)  # half a second: a spin, perhaps, not yet a wrong way
+    assert not game.res.hud.hud.wrong_way
+    game.frames(8, dt=0.1)
+    assert game.res.hud.hud.wrong_way
+    game.res.input.held.discard("w")
+    turn_around(game)  # facing the right way again
+    game.frames(2, dt=0.1)
+    assert not game.res.hud.hud.wrong_way
+
+
+def test_the_wrong_way_count_waits_while_the_race_is_paused():
+    game = HeadlessGame(TRACKS / "default.trk")
+    game.frames(32, dt=0.1)
+    turn_around(game)
+    game.frames(6, dt=0.1)
+    held = game.res.race.wrong_way_for
+    assert held > 0.4
+    game.key("f1")
+    game.frames(20, dt=0.1)
+    assert game.res.race.wrong_way_for == held and not game.res.hud.hud.wrong_way
+
+
+def test_reversing_slowly_is_not_a_wrong_way():
+    game = HeadlessGame(TRACKS / "default.trk")
+    game.frames(32, dt=0.1)
+    game.res.input.held.add("s")  # brake, then reverse: the car tops out at 14 m/s backwards
+    game.frames(6, dt=0.1)  # ...but slowly at first
+    assert not game.res.hud.hud.wrong_way
+
+
+# --- minimap ----------------------------------------------------------------------------------
+def test_the_minimap_shows_the_track_and_the_car_where_it_is():
+    from gforce.systems.minimap import MinimapFit
+
+    game = racing_game("loop.trk")
+    m = game.res.hud.hud.minimap
+    assert m is not None and m.ghost is None  # no ghost raced yet
+    assert m.outline.min() >= 0.0 and m.outline.max() <= 1.0 and len(m.outline) >= 64
+    gaps = np.hypot(*np.diff(m.outline, axis=0).T)
+    assert gaps.max() < 0.02  # close enough to read as a line
+    # the car sits on the outline, at the place the fit puts its world position
+    car_xy = np.array(m.car)
+    assert np.hypot(*(m.outline - car_xy).T).min() < 0.02
+    fit = MinimapFit(game.document.geometry.centerline().position, True)
+    assert np.allclose(fit.place(car_state().position), m.car)
+    game.frames(20, dt=0.1)
+    assert game.res.hud.hud.minimap.car != m.car  # it follows the car
+    assert game.res.hud.hud.minimap.outline is m.outline  # made once, shared by every frame
+
+
+def test_the_minimap_places_the_ghost_when_one_is_shown():
+    from gforce.systems.minimap import MinimapSystem
+
+    game = racing_game("loop.trk")
+    ghost = SimpleNamespace(visible=True, position=car_state().position + (20.0, 0.0, 0.0))
+    system = MinimapSystem(game.res.ui, game.document, game.res.race, game.res.hud,
+                           EventBus(), ghost)  # fmt: skip
+    system.process()
+    m = game.res.hud.hud.minimap
+    assert m.ghost is not None and m.ghost[0] > m.car[0]  # 20 m further along +x
+    ghost.visible = False
+    system.process()
+    assert game.res.hud.hud.minimap.ghost is None
+
+
+def test_no_minimap_in_the_editor():
+    game = HeadlessGame(TRACKS / "default.trk", mode=Mode.EDITOR)
+    game.frames(2)
+    assert game.res.hud.hud.minimap is None
+
+
+@given(st.lists(st.tuples(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3)), min_size=2, max_size=30),
+       st.booleans())  # fmt: skip
+def test_outline_points_are_evenly_spaced_inside_the_unit_square(points, closed):
+    from gforce.systems.minimap import MinimapFit
+
+    pos = np.array([(x, 5.0, z) for x, z in points])
+    fit = MinimapFit(pos, closed)
+    out = fit.outline
+    assert out.min() >= -1e-9 and out.max() <= 1 + 1e-9
+    gaps = np.hypot(*np.diff(out, axis=0).T)
+    path = np.concatenate((pos, pos[:1])) if closed else pos
+    drawn = np.hypot(*np.diff(path[:, (0, 2)] * fit.scale, axis=0).T).sum()
+    if drawn > 1e-6:  # a chord is never longer than the equal step along the path
+        assert gaps.max() <= drawn / (len(out) - (0 if closed else 1)) + 1e-9

@@ -100,6 +100,19 @@ class Hud:
     settings: SettingsScreen | None = None  # the menu's settings
     results: Results | None = None  # after a run: time, best, medal and what next
     replay: ReplayBar | None = None  # watching a replay: its time line
+    wrong_way: bool = False  # driving backwards along the track for a while: warn
+    minimap: Minimap | None = None  # the track from above with the car (and the ghost)
+
+
+@dataclass
+class Minimap:
+    """The track seen from above, fitted into a unit square (x right, y down: world x and z),
+    so the HUD only scales it to its corner."""
+
+    outline: np.ndarray  # (N, 2): points evenly spaced along the centre line
+    car: tuple[float, float] | None = None
+    ghost: tuple[float, float] | None = None
+    start: tuple[float, float] | None = None  # the start line
 
 
 @dataclass
