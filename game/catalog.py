@@ -130,9 +130,9 @@ def track_length(track: Track, key: str | None = None) -> float:
         pass
     from .track.build import TrackGeometry
 
-    length = float(TrackGeometry(track).length)
+    length = round(float(TrackGeometry(track).length), 3)  # as cached: the same every time
     try:
-        files.write_atomic(path, json.dumps({"length": round(length, 3)}))
+        files.write_atomic(path, json.dumps({"length": length}))
     except OSError:
         pass
     return length

@@ -193,6 +193,7 @@ class MenuSystem(esper.Processor):
     def _leave_screen(self) -> None:
         st = self.state
         st.screen, st.results, st.results_due, st.rebinding = None, None, None, None
+        self.input.menu_open = self.ui.dialog is not None  # the pad drives again at once
 
     def _enter_race(self) -> None:
         self._leave_screen()
