@@ -94,7 +94,6 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     from .systems.medals import MedalSystem
     from .systems.menu import MenuHudSystem, MenuSystem
     from .systems.minimap import MinimapSystem
-    from .systems.minimap import MinimapSystem
     from .systems.modes import ModeSystem
     from .systems.physics import PhysicsSystem, RaceControlSystem
     from .systems.race import RaceSystem
@@ -131,7 +130,6 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
                              res.audio or SilentBackend()),  # fmt: skip
         "camera": CameraSystem(ui, res.view, res.clock),
         "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud),
-        "minimap": MinimapSystem(ui, doc, res.race, res.hud, bus),
         "minimap": MinimapSystem(ui, doc, res.race, res.hud, bus, res.ghost),
         "settings": SettingsSystem(res.settings, res.view, ui, res.intents, res.clock,
                                    res.status, res.hud, window, res.settings_file),  # fmt: skip
@@ -146,7 +144,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
         systems["render"] = RenderSystem(ui, res.view, res.clock, doc, res.hud, renderer, bus,
                                          res.ghost)  # fmt: skip
     order = ["input", "dialogs", "menu", "modes", "pad", "editor", "commands", "regen",
-             "controls", "physics", "race", "ghost", "medals", "sound", "camera", "hud", "minimap",
+             "controls", "physics", "race", "ghost", "medals", "sound", "camera", "hud",
              "minimap", "menu_hud", "settings", "replay", "render"]  # fmt: skip
     for priority, name in zip(range(len(order), 0, -1), order, strict=True):
         if name in systems:
