@@ -127,7 +127,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
         "ghost": GhostSystem(ui, doc, res.race, res.settings, res.ghost, bus),
         "medals": MedalSystem(ui, doc, res.race, bus),
         "sound": SoundSystem(ui, res.clock, res.race, res.settings, bus,
-                             res.audio or SilentBackend()),  # fmt: skip
+                             res.audio or SilentBackend(), res.menu),  # fmt: skip
         "camera": CameraSystem(ui, res.view, res.clock),
         "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud),
         "minimap": MinimapSystem(ui, doc, res.race, res.hud, bus, res.ghost),

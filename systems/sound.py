@@ -6,6 +6,10 @@ one-shots heard since the last frame play: countdown beeps, checkpoint / lap / b
 wall hits and landings scaled by impact, the boost whoosh, the overheat warning, a reset, and
 menu clicks. Volumes are the player's (master × engine or effects; mute silences all) and apply
 at once. Loops fade out when the race is not running (paused, a menu, the editor).
+
+Menu clicks follow what the menus show, not the keys (the dialogs and the menu system take the
+intents before this system runs): a click when the highlighted row moves or a volume setting
+changes (heard at its new level), a confirm when a screen or dialog opens or closes.
 """
 
 from __future__ import annotations
@@ -44,9 +48,10 @@ BOOST_LOOP = 0.55
 
 
 class SoundSystem(esper.Processor):
-    def __init__(self, ui, clock, race_state, settings, bus, audio):
+    def __init__(self, ui, clock, race_state, settings, bus, audio, menu_state=None):
         self.ui, self.clock, self.race_state, self.settings = ui, clock, race_state, settings
         self.audio = audio  # gforce.audio.mixer.AudioBackend
+        self.menu = menu_state  # gforce.systems.menu.MenuState (None: no menu screens)
         self.engine = EngineVoice(synth.ENGINE_PITCHES)
         self._pending: list[tuple[str, float]] = []  # one-shots since the last frame
         self._sent: dict[str, float] = {}  # each loop's volume as last sent
@@ -56,6 +61,8 @@ class SoundSystem(esper.Processor):
         self._boosting = False
         self._last_hit = (-1e9, 0.0)  # game time, volume
         self._dialog, self._selected = None, None
+        self._screen = self._menu_row = None
+        self._levels = self._volume_settings()
         bus.subscribe(Event, self._car_event)
         for kind in (CountdownTick, Go, CheckpointPassed, LapCompleted, SprintFinished, CarReset):
             bus.subscribe(kind, self._race_event)
@@ -158,7 +165,8 @@ class SoundSystem(esper.Processor):
             self._sent[name] = volume
 
     def _menu_clicks(self) -> None:
-        """A click when a dialog opens or its highlighted row moves; a confirm when it closes."""
+        """A click when a dialog opens or its highlighted row moves; a confirm when it closes;
+        the same for the menu's screens; a click when a volume setting changes."""
         dialog = self.ui.dialog
         selected = dialog.selected if dialog is not None else None
         if dialog is not self._dialog:
@@ -166,3 +174,19 @@ class SoundSystem(esper.Processor):
         elif selected != self._selected:
             self._cue("click")
         self._dialog, self._selected = dialog, selected
+        if self.menu is not None:
+            screen = self.menu.screen
+            row = self.menu.selected if screen is not None else None
+            if screen is not self._screen:
+                self._cue("confirm")
+            elif row != self._menu_row:
+                self._cue("click")
+            self._screen, self._menu_row = screen, row
+        levels = self._volume_settings()
+        if levels != self._levels:
+            self._cue("click")
+        self._levels = levels
+
+    def _volume_settings(self) -> tuple:
+        s = self.settings
+        return s.master_volume, s.engine_volume, s.effects_volume, s.muted

@@ -22,8 +22,9 @@ from gforce.events import EventBus
 from gforce.physics.car import Event
 from gforce.race import Lap, LapCompleted, RacePhase, SprintFinished
 from gforce.state import Clock, Mode, Settings, Ui
+from gforce.systems.menu import MenuState, Screen
 from gforce.systems.race import RaceState
-from gforce.systems.sound import FULL_HIT, MIN_HIT, SoundSystem
+from gforce.systems.sound import FULL_HIT, MIN_HIT, VOLUMES, SoundSystem
 from gforce.systems.ui import Dialog
 
 from .ecs_world import HeadlessGame
@@ -192,6 +193,23 @@ def test_menus_click_when_the_highlight_moves_and_confirm_when_they_close():
     rig.ui.dialog = None
     rig.frame()
     assert [n for n, _ in rig.audio.plays] == ["click", "click", "confirm"]
+
+
+def test_the_menu_screens_click_and_a_volume_change_is_heard_at_its_new_level():
+    rig = Rig()
+    menu = rig.sound.menu = MenuState()
+    rig.frame()
+    menu.screen = Screen.MAIN
+    rig.frame()
+    menu.selected = 2
+    rig.frame()
+    menu.screen, menu.selected = Screen.SETTINGS, 0
+    rig.frame()
+    rig.settings.effects_volume = 0.4
+    rig.frame()
+    rig.frame()
+    assert [n for n, _ in rig.audio.plays] == ["confirm", "click", "confirm", "click"]
+    assert rig.audio.plays[-1][1] == pytest.approx(VOLUMES["click"] * 0.8 * 0.4)
 
 
 # --- the engine's voice: smooth, whatever the car does -----------------------------------------
