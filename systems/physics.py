@@ -15,31 +15,42 @@ from gforce.physics.car import Controls
 from gforce.sim import FixedSteps
 from gforce.state import Mode
 
-STEER_KEYS = ({"d", "right"}, {"a", "left"})
-BOOST_KEYS = {"left shift", "right shift"}
+SHIFT_KEYS = frozenset({"left shift", "right shift"})
 
 
-def key_controls(held: set[str], shift: bool) -> Controls:
+def key_controls(held: set[str], shift: bool, bindings: dict[str, tuple[str, ...]]) -> Controls:
+    """The car's controls from the keys held down, through the player's key bindings
+    (gforce.state.Settings.bindings: race action -> key names)."""
+
+    def down(action: str) -> bool:
+        return any(k in held for k in bindings.get(action, ()))
+
+    # The Shift modifier boosts too when Shift is bound to boost: a Shift held down before the
+    # window had the keyboard is known only from the modifiers.
+    shift_boosts = shift and not SHIFT_KEYS.isdisjoint(bindings.get("boost", ()))
     return Controls(
-        throttle=1.0 if {"w", "up"} & held else 0.0,
-        brake=1.0 if {"s", "down"} & held else 0.0,
-        steer=float(bool(STEER_KEYS[0] & held)) - float(bool(STEER_KEYS[1] & held)),
-        boost=bool(BOOST_KEYS & held) or shift,
+        throttle=1.0 if down("throttle") else 0.0,
+        brake=1.0 if down("brake") else 0.0,
+        steer=float(down("right")) - float(down("left")),
+        boost=down("boost") or shift_boosts,
     )
 
 
 class RaceControlSystem(esper.Processor):
-    """The player's controls for the car this frame: keys, then the gamepad on top."""
+    """The player's controls for the car this frame: keys (as the settings bind them), then the
+    gamepad on top."""
 
-    def __init__(self, ui, intents, input_state):
-        self.ui, self.intents, self.input = ui, intents, input_state
+    def __init__(self, ui, intents, input_state, settings):
+        self.ui, self.intents, self.input, self.settings = ui, intents, input_state, settings
 
     def process(self) -> None:
         if self.ui.mode is not Mode.RACE:
             return
         state = self.input
+        bindings = self.settings.bindings
+        reset_keys = bindings.get("reset", ())
         for _, car in esper.get_component(Car):
-            c = key_controls(state.held, state.shift)
+            c = key_controls(state.held, state.shift, bindings)
             pad = state.pad
             if pad.connected:
                 if abs(pad.steer) > abs(c.steer):
@@ -48,7 +59,7 @@ class RaceControlSystem(esper.Processor):
                 c.brake = max(c.brake, pad.brake)
                 c.boost = c.boost or pad.boost
             c.reset = car.controls.reset or any(
-                isinstance(i, Key) and i.key == "r" and not i.ctrl for i in self.intents
+                isinstance(i, Key) and i.key in reset_keys and not i.ctrl for i in self.intents
             )
             car.controls = c
 

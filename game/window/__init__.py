@@ -27,11 +27,12 @@ class WindowBackend:
     every kind of window does the same way.
 
     Attributes: `software` (a CPU rasteriser: draw less), `renderer_name`, `gl_version`,
-    `samples` (MSAA the context has), `title`, `fullscreen`, `offscreen`.
+    `samples` (MSAA the context has), `title`, `fullscreen`, `offscreen`, `vsync`.
     """
 
     offscreen = False
     fullscreen = False
+    vsync = False
 
     def __init__(self, info: ContextInfo, title: str):
         import pygame
@@ -67,6 +68,26 @@ class WindowBackend:
 
     def toggle_fullscreen(self) -> None:
         """Switch between a window and the desktop-sized full screen (where there is one)."""
+
+    def set_fullscreen(self, on: bool) -> None:
+        if on != self.fullscreen:
+            self.toggle_fullscreen()
+
+    def resize(self, size: tuple[int, int]) -> None:
+        """Give the window this size (in full screen: the size it has when it leaves it). An
+        offscreen window keeps its first size: SDL's offscreen surface cannot grow."""
+
+    def set_vsync(self, on: bool) -> None:
+        """Wait for the display's refresh to show a frame (where there is a display)."""
+
+    def set_multisample(self, on: bool) -> None:
+        """Anti-aliasing on or off, live, in a context that has samples (only a new context
+        can get samples: see gforce.window.context)."""
+        if self.samples:
+            from gforce.gfx.gl import load_gl
+
+            GL = load_gl()
+            (GL.glEnable if on else GL.glDisable)(GL.GL_MULTISAMPLE)
 
     def swap(self) -> None:
         """Show the frame just drawn."""

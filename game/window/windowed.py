@@ -26,6 +26,16 @@ class WindowedBackend(WindowBackend):
             size = desktops[0] if desktops else size
         set_mode(size, flags, self.vsync)
 
+    def resize(self, size: tuple[int, int]) -> None:
+        self._windowed_size = (int(size[0]), int(size[1]))
+        if not self.fullscreen:
+            self._set_mode()  # pygame 2 keeps the GL context across set_mode
+
+    def set_vsync(self, on: bool) -> None:
+        if on != self.vsync:
+            self.vsync = on
+            self._set_mode()  # set_mode sets the swap interval
+
     def toggle_fullscreen(self) -> None:
         if not self.fullscreen:
             self._windowed_size = self.size
@@ -34,3 +44,5 @@ class WindowedBackend(WindowBackend):
             pygame.display.toggle_fullscreen()
         except pygame.error:
             self._set_mode()  # pygame 2 keeps the GL context across set_mode
+        if not self.fullscreen and self.size != self._windowed_size:
+            self._set_mode()  # resized while in full screen
