@@ -21,7 +21,7 @@ from gforce.events import ApplyCommand, EditRefused, Request, Requested, TrackCh
 from gforce.gfx.scene import GateState, Hud
 from gforce.race import Lap
 from gforce.state import Mode
-from gforce.systems.race import race_hud
+from gforce.systems.race import RaceState, race_hud
 from gforce.track.build import TrackGeometry
 from gforce.track.trackfile import load_track
 from gforce.track.verify import check_track
@@ -123,7 +123,7 @@ def test_hud_splits_compare_with_the_last_and_the_best_lap():
     )  # fmt: skip
     state = SimpleNamespace(speed=30.0, engine_temp=0.2, boosting=False, overheated=False)
     hud = Hud()
-    race_state = SimpleNamespace(sim=SimpleNamespace(race=fake_race), banner=None)
+    race_state = RaceState(sim=SimpleNamespace(race=fake_race))  # the rest as a race has it
     race_hud(race_state, SimpleNamespace(state=state), hud, 0.0)
     assert [(s.label, s.time) for s in hud.splits] == [("CP 1", 10.0), ("CP 2", 20.9)]
     assert [round(s.diff, 6) for s in hud.splits] == [0.5, -0.1]  # against the best lap
