@@ -86,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--boost", action="store_true")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--trace", metavar="FILE", help="write every physics step as CSV")
+    p.add_argument("--ghost", metavar="FILE",
+                   help="drive a ghost's lap again instead (it must belong to TRACK)")
     p = sub.add_parser("replay", help="watch a saved replay in the window")
     p.add_argument("file", metavar="FILE", help="a .replay file (it carries its track)")
     p.add_argument("--size", type=_size, metavar="WxH")
@@ -222,6 +224,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "drive":
             from .drive import run_drive
 
+            if args.ghost is not None:
+                from .drive import run_ghost
+
+                return run_ghost(args.track, args.ghost, json_out=args.json)
             return run_drive(args.track, laps=args.laps, boost=args.boost, json_out=args.json,
                              trace_path=args.trace)  # fmt: skip
         if args.command == "replay":

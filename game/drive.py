@@ -115,6 +115,49 @@ def run_drive(track_path: str | os.PathLike, laps: int = 1, boost: bool = False,
     return 0
 
 
+def run_ghost(track_path: str | os.PathLike, ghost_path: str | os.PathLike,
+              json_out: bool = False, out: TextIO | None = None,
+              err: TextIO | None = None) -> int:  # fmt: skip
+    """Drive a ghost's lap again on the track (`gforce drive TRACK --ghost FILE`) and print
+    its time; returns 0 when it is the ghost's own time to the millisecond, 1 (one line on
+    stderr) when the ghost cannot be read, belongs to another track or does not match."""
+    from gforce.ghost import GhostError, load_for, replay_lap
+    from gforce.physics.world import World
+
+    out = out or sys.stdout
+    err = err or sys.stderr
+    try:
+        track = load_track(track_path)
+        ghost = load_for(track, ghost_path)
+        geom = TrackGeometry(track)
+    except (TrackError, GhostError) as e:  # each names its file
+        print(display_name(str(e)), file=err)
+        return 1
+    except FileNotFoundError:
+        print(f"{display_name(ghost_path)}: no such file", file=err)
+        return 1
+    started = time.perf_counter()
+    lap_time = replay_lap(ghost, World(geom))
+    wall = time.perf_counter() - started
+    same = lap_time is not None and clock(lap_time) == clock(ghost.lap_time)
+    if json_out:
+        doc = {"track": track.name, "lap_time": lap_time, "ghost_lap_time": ghost.lap_time,
+               "same": same, "steps": ghost.steps, "wall_seconds": wall}  # fmt: skip
+        print(json.dumps(doc), file=out)
+    else:
+        shown = "no finish" if lap_time is None else clock(lap_time)
+        print(f"{track.name}: ghost lap {shown} ({ghost.steps} steps in {wall:.2f} s)", file=out)
+    if lap_time is None:
+        print(f"{display_name(ghost_path)}: the ghost's lap does not reach the finish",
+              file=err)  # fmt: skip
+        return 1
+    if not same:
+        print(f"{display_name(ghost_path)}: the lap took {clock(lap_time)} again, the ghost "
+              f"was {clock(ghost.lap_time)}", file=err)  # fmt: skip
+        return 1
+    return 0
+
+
 class _Trace:
     """The per-step CSV trace, written in batches; every OSError becomes one line naming
     the file."""

@@ -77,7 +77,12 @@ def medal_for_time(author: float | None, time: float | None) -> Medal | None:
 def author_time(track: Track) -> float | None:
     """The track's author time, or None while it is unknown (see `computing`) or when the
     autopilot cannot finish the track."""
-    return _times.known(content_hash(track))
+    return author_time_of(content_hash(track))
+
+
+def author_time_of(track_hash: str) -> float | None:
+    """`author_time` for a track's content hash (cheap: for every frame)."""
+    return _times.known(track_hash)
 
 
 def medal_times(track: Track) -> dict[Medal, float] | None:
@@ -98,6 +103,12 @@ def ensure_author_time(track: Track) -> float | None:
         return _times.known(key)
     _computer.submit(key, track)
     return None
+
+
+def set_background(enabled: bool) -> None:
+    """Whether `ensure_author_time` may start computing (the test suite turns it off, so
+    every raced test track does not cost a process)."""
+    _computer.enabled = enabled
 
 
 def computing(track: Track) -> bool:
@@ -261,6 +272,7 @@ class _Computer:
     def __init__(self, times: _Times) -> None:
         self.times = times
         self.run = _compute_in_process
+        self.enabled = True
         self.problem: str | None = None  # the last cache write that failed, one line
         self._lock = threading.Lock()
         self._queue: deque[tuple[str, Track]] = deque()
@@ -269,7 +281,7 @@ class _Computer:
 
     def submit(self, key: str, track: Track) -> None:
         with self._lock:
-            if key in self._pending:
+            if key in self._pending or not self.enabled:
                 return
             self._pending.add(key)
             self._queue.append((key, track.copy()))  # the editor may change the original

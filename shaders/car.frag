@@ -3,6 +3,7 @@
 in vec3 v_world;
 flat in vec3 v_normal;
 flat in vec4 v_color;
+uniform vec4 u_ghost;  // the ghost car: rgb tint, a its opacity (0: the solid car)
 out vec4 frag;
 
 void main() {
@@ -18,5 +19,10 @@ void main() {
         c = v_color.rgb * light_at(n) + u_sun_color.rgb * spec + sky_color(reflect(-view, n)) * rim;
     }
     vec4 fog = fog_at(v_world);
-    frag = vec4(mix(c, fog.rgb, fog.a), 1.0);
+    if (u_ghost.a > 0.0) {
+        c = mix(c, u_ghost.rgb, 0.55) + u_ghost.rgb * 0.15;
+        frag = vec4(mix(c, fog.rgb, fog.a), u_ghost.a);
+    } else {
+        frag = vec4(mix(c, fog.rgb, fog.a), 1.0);
+    }
 }

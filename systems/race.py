@@ -53,6 +53,8 @@ class RaceState:
     world: World | None = None
     world_stale: bool = True
     wrong_way_for: float = 0.0  # seconds the car has been driven backwards along the road
+    medals: list[tuple[str, float]] | None = None  # (label, time): author, gold, silver, bronze
+    medal: str | None = None  # the medal the last lap (or the sprint) earned
 
 
 def entity_chunks() -> list:
@@ -222,6 +224,8 @@ def race_hud(state: RaceState, car: Car, hud, now: float) -> None:
     hud.last_lap = race.laps[-1].time if race.laps else None
     if counting:
         hud.countdown = race.countdown_number
+        hud.medals = state.medals  # the times to beat, shown at the start
+    hud.medal = state.medal
     best, previous = race.best, (race.laps[-1] if race.laps else None)
 
     def diff(lap, i, t):

@@ -86,9 +86,10 @@ def editor_overlays(checkpoint_joints) -> list:
 
 
 class RenderSystem(esper.Processor):
-    def __init__(self, ui, view, clock, document, hud_frame, renderer, bus):
+    def __init__(self, ui, view, clock, document, hud_frame, renderer, bus, ghost=None):
         self.ui, self.view, self.clock = ui, view, clock
         self.document, self.hud_frame, self.renderer = document, hud_frame, renderer
+        self.ghost = ghost  # gforce.systems.ghost.GhostView: the ghost car to draw, if any
         self._table: ChunkTable | None = None
         bus.subscribe(TrackChanged, self._stale)
         bus.subscribe(Requested, self._requested)
@@ -111,5 +112,9 @@ class RenderSystem(esper.Processor):
         racing = self.ui.mode in (Mode.RACE, Mode.REPLAY)  # a replay shows the race's gates
         editing = self.ui.mode is Mode.EDITOR  # the menu shows the track without its points
         overlays = editor_overlays(self.document.track.checkpoints) if editing else []
+        ghost_matrix = None
+        if self.ghost is not None and self.ghost.visible and self.ui.mode is Mode.RACE:
+            ghost_matrix = mat.from_frame(*interpolated_pose(self.ghost, self.clock.alpha))
         self.renderer.draw_frame(self.view.camera, car_matrix, gates() if racing else [],
-                                 overlays, self.hud_frame.hud, chunks=self._table)  # fmt: skip
+                                 overlays, self.hud_frame.hud, chunks=self._table,
+                                 ghost_matrix=ghost_matrix)  # fmt: skip

@@ -29,6 +29,8 @@ TYRE = (0.07, 0.07, 0.08, 0.1)
 HUB = (0.72, 0.73, 0.76, 0.9)
 HEADLAMP = (1.0, 0.97, 0.86, 1.0)
 TAILLAMP = (0.95, 0.08, 0.05, 1.0)
+GHOST_TINT = (0.45, 0.8, 1.0)  # the ghost car: a pale blue glass car ...
+GHOST_ALPHA = 0.42  # ... that lets the road show through
 
 # Body stations from nose to tail: z, half width, lower half width, bottom, fender bottom,
 # shoulder, deck height.
@@ -189,7 +191,8 @@ def build_car(body=BODY, stripe=STRIPE_COLOR) -> np.ndarray:
 
 
 class CarRenderer:
-    """Draws the car at a model matrix (mat.from_frame) and its soft shadow on the road."""
+    """Draws the car at a model matrix (mat.from_frame), its soft shadow on the road, and
+    the ghost car (translucent)."""
 
     SHADOW_HALF = (1.15, 2.45)
 
@@ -213,6 +216,24 @@ class CarRenderer:
         p.set_mat4("u_model", model)
         self.gpu.bind()
         self.gpu.draw()
+
+    def draw_ghost(self, model, tint=GHOST_TINT, alpha: float = GHOST_ALPHA) -> None:
+        """The car tinted and translucent, after everything opaque. Its depth goes first, so
+        only its nearest surface is blended (its far side never shows through)."""
+        p = self.program.use()
+        p.set_mat4("u_model", model)
+        self.gpu.bind()
+        GL.glColorMask(GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE, GL.GL_FALSE)
+        self.gpu.draw()
+        GL.glColorMask(GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE, GL.GL_TRUE)
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+        GL.glDepthFunc(GL.GL_LEQUAL)
+        p.set_vec4("u_ghost", (*tint, alpha))
+        self.gpu.draw()
+        p.set_vec4("u_ghost", (0.0, 0.0, 0.0, 0.0))
+        GL.glDepthFunc(GL.GL_LESS)
+        GL.glDisable(GL.GL_BLEND)
 
     def draw_shadow(self, model, strength: float = 0.55) -> None:
         """Blend a dark soft rectangle under the car (blending and depth state set by caller)."""

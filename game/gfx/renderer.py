@@ -115,11 +115,11 @@ class Renderer:
     # --- frame --------------------------------------------------------------------------------
     def draw_frame(self, camera: Camera, car_matrix=None, gates: list[Gate] = (),
                    overlays=(), hud: Hud | None = None,
-                   chunks: ChunkTable | None = None) -> None:  # fmt: skip
+                   chunks: ChunkTable | None = None, ghost_matrix=None) -> None:  # fmt: skip
         """Draw one frame seen by `camera`: the track's `chunks` (the game passes its chunk
         entities; None: every chunk of the track last given), the car at `car_matrix`
         (mat.from_frame; None: no car), scene.Gate arches, scene.Markers / scene.Lines
-        overlays and a scene.Hud."""
+        overlays and a scene.Hud; the ghost car, translucent, at `ghost_matrix` (None: none)."""
         since = self._props_changed
         if since is not None and time.perf_counter() - since > PROPS_WAIT:
             self._follow_track()
@@ -159,6 +159,8 @@ class Renderer:
             self.car.draw_shadow(car_matrix)
             GL.glDepthMask(GL.GL_TRUE)
             GL.glDisable(GL.GL_BLEND)
+        if ghost_matrix is not None:  # translucent: after everything opaque
+            self.car.draw_ghost(ghost_matrix)
         self.lines.draw(list(overlays))
         self.hud.draw(hud, size, now)
         GL.glBindVertexArray(0)

@@ -90,6 +90,8 @@ class Hud:
     boosting: bool = False
     overheated: bool = False
     countdown: int | str | None = None  # 3, 2, 1, "GO"
+    medals: list[tuple[str, float]] | None = None  # (label, time) to beat: AUTHOR, GOLD...
+    medal: str | None = None  # the medal the last lap earned ("GOLD"), beside LAST
     message: str | None = None  # big centred text ("FINISH")
     submessage: str | None = None  # smaller line under it
     title: str | None = None  # top centre (track name, "EDITOR")
