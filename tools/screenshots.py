@@ -118,8 +118,8 @@ def results(out_dir: Path) -> Path:
     game = open_game(resources.shipped_tracks_dir() / "sprint.trk", Mode.RACE)
     game.res.settings.autopilot = True
     game.systems["menu"].restart_race()
-    for _ in range(120 * 60):  # two minutes of race time at most
-        game.frame(DT)
+    for _ in range(600):  # two minutes of race time at most, 0.2 s (24 physics steps) a frame
+        game.frame(0.2)
         if game.res.menu.results is not None:
             break
     run(game, 4)
@@ -144,7 +144,24 @@ def replay(out_dir: Path) -> Path:
     return save(game, out_dir, "replay")
 
 
-SHOTS = {"menu": menu, "browser": browser, "results": results, "replay": replay}
+def loop_top(out_dir: Path) -> Path:
+    """The autopilot upside down at the top of the loop: the road lit as clearly as upright,
+    the minimap and the HEAT bar in their corners."""
+    from gforce import resources
+    from gforce.state import Mode
+
+    game = open_game(resources.shipped_tracks_dir() / "loop.trk", Mode.RACE)
+    game.res.settings.autopilot = True
+    game.systems["menu"].restart_race()
+    for _ in range(60 * 60):  # a minute of race time at most
+        game.frame(DT)
+        if game.res.race.sim.car.up[1] < -0.97:
+            break
+    return save(game, out_dir, "loop_top")
+
+
+SHOTS = {"menu": menu, "browser": browser, "results": results, "replay": replay,
+         "loop_top": loop_top}  # fmt: skip
 
 
 def main(argv: list[str]) -> int:
