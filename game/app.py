@@ -129,7 +129,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
         "sound": SoundSystem(ui, res.clock, res.race, res.settings, bus,
                              res.audio or SilentBackend(), res.menu),  # fmt: skip
         "camera": CameraSystem(ui, res.view, res.clock),
-        "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud),
+        "hud": HudSystem(ui, res.clock, doc, res.tool, res.race, res.hud, res.settings),
         "minimap": MinimapSystem(ui, doc, res.race, res.hud, bus, res.ghost),
         "settings": SettingsSystem(res.settings, res.view, ui, res.intents, res.clock,
                                    res.status, res.hud, window, res.settings_file),  # fmt: skip

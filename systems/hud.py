@@ -6,7 +6,8 @@ import esper
 
 from gforce.components.car import Car
 from gforce.gfx.scene import Hud, Menu
-from gforce.state import Mode
+from gforce.settings import binding_label
+from gforce.state import DEFAULT_BINDINGS, Mode
 
 from .race import race_hud
 from .regen import point_kinds
@@ -26,6 +27,25 @@ RACE_KEYS = [
     ("pad: A  /  Y", "boost / back to the last checkpoint"),
     ("pad: Start", "pause menu (menus: d-pad, A confirms, B back)"),
 ]
+BOUND_ROWS = 5  # RACE_KEYS' first rows are the race actions' keys, which the player rebinds
+
+
+def race_keys(bindings) -> list[tuple[str, str]]:
+    """The race's help with the player's keys (gforce.state.Settings.bindings) in place of the
+    default ones in its first rows."""
+
+    def keys(action: str) -> str:
+        return binding_label(bindings.get(action, ())) or "none"
+
+    bound = [(keys("throttle"), "accelerate"), (keys("brake"), "brake, reverse"),
+             (f"{keys('left')}  ·  {keys('right')}", "steer left · right"),
+             (keys("boost"), "boost (heats the engine)"),
+             (keys("reset"), "back to the last checkpoint"),
+             (keys("restart"), "restart the race")]  # fmt: skip
+    return bound + RACE_KEYS[BOUND_ROWS:]
+
+
+DEFAULT_RACE_KEYS = race_keys(DEFAULT_BINDINGS)
 EDITOR_KEYS = [
     ("drag a point", "move it on the ground (Shift: up/down)"),
     ("drag empty space", "pan (Shift: camera up/down)"),
@@ -78,9 +98,9 @@ class HudSystem(esper.Processor):
     """Fills the HudFrame resource: title, status line, help, the open dialog and, racing,
     the race's speed, timers, splits and banners."""
 
-    def __init__(self, ui, clock, document, tool, race_state, hud_frame):
+    def __init__(self, ui, clock, document, tool, race_state, hud_frame, settings=None):
         self.ui, self.clock, self.document, self.tool = ui, clock, document, tool
-        self.race_state, self.hud_frame = race_state, hud_frame
+        self.race_state, self.hud_frame, self.settings = race_state, hud_frame, settings
 
     def process(self) -> None:
         ui, doc = self.ui, self.document
@@ -93,7 +113,9 @@ class HudSystem(esper.Processor):
             hud.help = EDITOR_KEYS if ui.show_help else None
         else:
             hud.title = name
-            hud.help = RACE_KEYS if ui.show_help else None
+            if ui.show_help:
+                s = self.settings
+                hud.help = race_keys(s.bindings) if s is not None else DEFAULT_RACE_KEYS
             hud.status = message
             for _, car in esper.get_component(Car):
                 race_hud(self.race_state, car, hud, self.clock.time)

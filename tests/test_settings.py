@@ -239,6 +239,9 @@ def test_throttle_rebound_to_i_drives_on_i_and_not_on_w():
     assert abs(car.state.speed) < 0.01
     hold(game, "i")
     assert car.state.speed > 3.0
+    game.key("f1")  # the help shows the keys as bound
+    assert game.res.hud.hud.help[0] == ("I", "accelerate")
+    assert game.res.hud.hud.help[1] == ("S / Down", "brake, reverse")
 
 
 def test_reset_follows_its_binding():
