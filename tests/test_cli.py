@@ -84,11 +84,12 @@ def test_version_comes_from_the_package_metadata():
 
 
 @pytest.mark.parametrize("argv, mode, track, size, frames", [
-    ([], "play", None, (1280, 720), None),
-    (["--size", "800x600"], "play", None, (800, 600), None),
-    (["--offscreen", "--frames", "3"], "play", None, (1280, 720), 3),
+    ([], "menu", None, None, None),  # no track: the main menu; no --size: the saved size
+    (["--size", "800x600"], "menu", None, (800, 600), None),
+    (["--offscreen", "--frames", "3"], "menu", None, None, 3),
+    (["play", "--frames", "3"], "play", None, None, 3),  # `play`: straight into the race
     (["my track.trk", "--size", "640x360"], "play", "my track.trk", (640, 360), None),
-    (["edit", "x.trk", "--frames", "2"], "edit", "x.trk", (1280, 720), 2),
+    (["edit", "x.trk", "--frames", "2"], "edit", "x.trk", None, 2),
 ])  # fmt: skip
 def test_window_options_work_without_a_command(monkeypatch, argv, mode, track, size, frames):
     seen = []
