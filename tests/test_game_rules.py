@@ -80,7 +80,8 @@ def test_a_sprint_ends_standing_at_its_finish_with_the_final_time_on_the_main_ti
     assert kinds.count("finish") == 1
     final = game.res.stats.laps[-1]["time"]
     hud = game.res.hud.hud
-    assert hud.message.startswith("FINISH") and abs(hud.lap_time - final) < 1e-9
+    assert hud.message is None and hud.results.title == "FINISH"  # the results replace the banner
+    assert abs(hud.results.time - final) < 1e-9 and abs(hud.lap_time - final) < 1e-9
     assert final > 10.0
 
 
