@@ -20,10 +20,9 @@ from types import SimpleNamespace  # noqa: E402
 import esper  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from hypothesis import given  # noqa: E402
+from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from gforce import resources  # noqa: E402
 from gforce.components.car import Car  # noqa: E402
 from gforce.events import EventBus  # noqa: E402
 from gforce.intents import Key, PadDisconnected  # noqa: E402
@@ -32,8 +31,7 @@ from gforce.state import Clock, Mode, Status, Ui  # noqa: E402
 from gforce.systems.gamepad import PadSystem, rumble_for  # noqa: E402
 
 from .ecs_world import HeadlessGame  # noqa: E402
-
-TRACKS = resources.shipped_tracks_dir()
+from .fuzz import examples  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -46,16 +44,35 @@ def car_state():
     return next(iter(esper.get_component(Car)))[1].state
 
 
-def racing_game(track="default.trk") -> HeadlessGame:
-    """The autopilot on its way, past the countdown."""
-    game = HeadlessGame(TRACKS / track, autopilot=True)
+@pytest.fixture(scope="module")
+def oval_file(tmp_path_factory):
+    """A small circuit: a game on it starts in a tenth of the time of a shipped track."""
+    from gforce.track.trackfile import save_track
+
+    from .physics_tracks import oval
+
+    return save_track(oval(), tmp_path_factory.mktemp("tracks") / "oval.trk")
+
+
+@pytest.fixture
+def game(oval_file) -> HeadlessGame:
+    """The player's race on the oval, past the countdown."""
+    game = HeadlessGame(oval_file)
+    game.frames(32, dt=0.1)
+    return game
+
+
+@pytest.fixture
+def racing(oval_file) -> HeadlessGame:
+    """The autopilot on its way round the oval, past the countdown."""
+    game = HeadlessGame(oval_file, autopilot=True)
     game.frames(40, dt=0.1)
     return game
 
 
 # --- pausing ----------------------------------------------------------------------------------
-def test_f1_help_holds_the_race_still_and_closing_it_lets_it_go_on():
-    game = racing_game()
+def test_f1_help_holds_the_race_still_and_closing_it_lets_it_go_on(racing):
+    game = racing
     game.key("f1")
     assert game.res.ui.show_help and game.res.hud.hud.help
     held_at, clock = car_state().position.copy(), game.res.race.sim.race.clock
@@ -67,8 +84,8 @@ def test_f1_help_holds_the_race_still_and_closing_it_lets_it_go_on():
     assert np.linalg.norm(car_state().position - held_at) > 1.0
 
 
-def test_escape_closes_the_help_and_the_race_goes_on():
-    game = racing_game()
+def test_escape_closes_the_help_and_the_race_goes_on(racing):
+    game = racing
     game.key("f1")
     game.key("escape")
     clock = game.res.race.sim.race.clock
@@ -76,8 +93,8 @@ def test_escape_closes_the_help_and_the_race_goes_on():
     assert not game.res.ui.modal and game.res.race.sim.race.clock > clock
 
 
-def test_unplugging_the_pad_mid_race_opens_the_pause_menu():
-    game = racing_game()
+def test_unplugging_the_pad_mid_race_opens_the_pause_menu(racing):
+    game = racing
     game.frame(PadDisconnected("Test Pad"))
     ui = game.res.ui
     assert ui.paused and ui.dialog is not None and ui.dialog.title == "Paused"
@@ -90,8 +107,8 @@ def test_unplugging_the_pad_mid_race_opens_the_pause_menu():
     assert not ui.modal and game.res.race.sim.race.clock > clock
 
 
-def test_unplugging_the_pad_in_the_editor_pauses_nothing():
-    game = HeadlessGame(TRACKS / "default.trk", mode=Mode.EDITOR)
+def test_unplugging_the_pad_in_the_editor_pauses_nothing(oval_file):
+    game = HeadlessGame(oval_file, mode=Mode.EDITOR)
     game.frame(PadDisconnected("Test Pad"))
     assert not game.res.ui.paused and game.res.ui.dialog is None
 
@@ -113,6 +130,7 @@ def pad_system(window) -> tuple[PadSystem, EventBus, Clock]:
     return PadSystem(ui, [], clock, Status(), bus, lambda: None, window), bus, clock
 
 
+@settings(max_examples=examples(40, 500))
 @given(st.floats(0.0, 60.0), st.floats(0.0, 60.0))
 def test_a_harder_wall_hit_rumbles_at_least_as_hard_and_as_long(a, b):
     soft, hard = sorted((a, b))
@@ -224,9 +242,7 @@ def turn_around(game: HeadlessGame, speed: float = 25.0) -> None:
     st.velocity = st.forward * speed
 
 
-def test_driving_backwards_for_a_second_warns_and_the_warning_goes_once_turned_back():
-    game = HeadlessGame(TRACKS / "default.trk")
-    game.frames(32, dt=0.1)  # the countdown is over
+def test_driving_backwards_for_a_second_warns_and_the_warning_goes_once_turned_back(game):
     assert not game.res.hud.hud.wrong_way
     game.res.input.held.add("w")
     turn_around(game)
@@ -240,9 +256,7 @@ def test_driving_backwards_for_a_second_warns_and_the_warning_goes_once_turned_b
     assert not game.res.hud.hud.wrong_way
 
 
-def test_the_wrong_way_count_waits_while_the_race_is_paused():
-    game = HeadlessGame(TRACKS / "default.trk")
-    game.frames(32, dt=0.1)
+def test_the_wrong_way_count_waits_while_the_race_is_paused(game):
     turn_around(game)
     game.frames(6, dt=0.1)
     held = game.res.race.wrong_way_for
@@ -252,19 +266,17 @@ def test_the_wrong_way_count_waits_while_the_race_is_paused():
     assert game.res.race.wrong_way_for == held and not game.res.hud.hud.wrong_way
 
 
-def test_reversing_slowly_is_not_a_wrong_way():
-    game = HeadlessGame(TRACKS / "default.trk")
-    game.frames(32, dt=0.1)
+def test_reversing_slowly_is_not_a_wrong_way(game):
     game.res.input.held.add("s")  # brake, then reverse: the car tops out at 14 m/s backwards
     game.frames(6, dt=0.1)  # ...but slowly at first
     assert not game.res.hud.hud.wrong_way
 
 
 # --- minimap ----------------------------------------------------------------------------------
-def test_the_minimap_shows_the_track_and_the_car_where_it_is():
+def test_the_minimap_shows_the_track_and_the_car_where_it_is(racing):
     from gforce.systems.minimap import MinimapFit
 
-    game = racing_game("loop.trk")
+    game = racing
     m = game.res.hud.hud.minimap
     assert m is not None and m.ghost is None  # no ghost raced yet
     assert m.outline.min() >= 0.0 and m.outline.max() <= 1.0 and len(m.outline) >= 64
@@ -280,10 +292,9 @@ def test_the_minimap_shows_the_track_and_the_car_where_it_is():
     assert game.res.hud.hud.minimap.outline is m.outline  # made once, shared by every frame
 
 
-def test_the_minimap_places_the_ghost_when_one_is_shown():
+def test_the_minimap_places_the_ghost_when_one_is_shown(game):
     from gforce.systems.minimap import MinimapSystem
 
-    game = racing_game("loop.trk")
     ghost = SimpleNamespace(visible=True, position=car_state().position + (20.0, 0.0, 0.0))
     system = MinimapSystem(game.res.ui, game.document, game.res.race, game.res.hud,
                            EventBus(), ghost)  # fmt: skip
@@ -295,12 +306,13 @@ def test_the_minimap_places_the_ghost_when_one_is_shown():
     assert game.res.hud.hud.minimap.ghost is None
 
 
-def test_no_minimap_in_the_editor():
-    game = HeadlessGame(TRACKS / "default.trk", mode=Mode.EDITOR)
+def test_no_minimap_in_the_editor(oval_file):
+    game = HeadlessGame(oval_file, mode=Mode.EDITOR)
     game.frames(2)
     assert game.res.hud.hud.minimap is None
 
 
+@settings(max_examples=examples(30, 400))
 @given(st.lists(st.tuples(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3)), min_size=2, max_size=30),
        st.booleans())  # fmt: skip
 def test_outline_points_are_evenly_spaced_inside_the_unit_square(points, closed):
@@ -315,3 +327,94 @@ def test_outline_points_are_evenly_spaced_inside_the_unit_square(points, closed)
     drawn = np.hypot(*np.diff(path[:, (0, 2)] * fit.scale, axis=0).T).sum()
     if drawn > 1e-6:  # a chord is never longer than the equal step along the path
         assert gaps.max() <= drawn / (len(out) - (0 if closed else 1)) + 1e-9
+
+
+# --- drawn: the road upside down, the HUD's heat bar, wrong way and minimap --------------------
+@pytest.fixture(scope="module")
+def gfx():
+    from gforce.gfx.renderer import Renderer
+    from gforce.track.build import TrackGeometry
+    from gforce.window import open_window
+
+    from .physics_tracks import loop
+
+    win = open_window((320, 180), offscreen=True, samples=0)
+    renderer = Renderer(win)
+    geom = TrackGeometry(loop())
+    renderer.set_track(geom)
+    yield win, renderer, geom
+    renderer.delete()
+    win.close()
+
+
+def road_ahead_brightness(gfx, i: int) -> float:
+    """Mean brightness of the road just ahead of a car at centre-line sample i, seen by the
+    chase camera (no car drawn: only the road fills that part of the frame)."""
+    from gforce.gfx.camera import ChaseCamera
+
+    win, renderer, geom = gfx
+    cl = geom.centerline()
+    chase = ChaseCamera()
+    for _ in range(30):  # settled behind the car
+        cam = chase.update(cl.position[i], cl.tangent[i], cl.up[i], 1 / 30, win.size)
+    renderer.draw_frame(cam, None, [], [], None)
+    px = win.read_pixels().astype(float)
+    h, w = px.shape[:2]
+    return float(px[int(h * 0.62):int(h * 0.8), int(w * 0.4):int(w * 0.6)].mean())
+
+
+def test_the_road_upside_down_at_the_top_of_a_loop_is_as_clear_as_upright(gfx):
+    cl = gfx[2].centerline()
+    top = int(np.argmin(cl.up[:, 1]))
+    assert cl.up[top, 1] < -0.99  # truly upside down
+    upright = road_ahead_brightness(gfx, int(np.searchsorted(cl.s, 30.0)))
+    inverted = road_ahead_brightness(gfx, top)
+    assert upright > 40  # a lit road, not the clear colour
+    assert inverted > 0.85 * upright, (inverted, upright)
+
+
+def drawn_text(gfx, monkeypatch, hud) -> list[str]:
+    win, renderer, _ = gfx
+    drawn, text = [], renderer.hud.text
+    monkeypatch.setattr(renderer.hud, "text", lambda s, *a, **kw: (drawn.append(s),
+                                                                    text(s, *a, **kw))[1])
+    renderer.hud.draw(hud, win.size, 0.0)
+    monkeypatch.undo()
+    return drawn
+
+
+def test_the_heat_bar_says_heat_and_the_wrong_way_warning_shows(gfx, monkeypatch):
+    from gforce.gfx.scene import Hud
+
+    drawn = drawn_text(gfx, monkeypatch, Hud(speed=100.0, engine_temp=0.3))
+    assert "HEAT" in drawn and not any("ENGINE" in s for s in drawn)
+    assert "WRONG WAY" not in drawn
+    drawn = drawn_text(gfx, monkeypatch, Hud(speed=100.0, engine_temp=0.6, boosting=True,
+                                             wrong_way=True))  # fmt: skip
+    assert "HEAT · BOOST" in drawn and "WRONG WAY" in drawn
+
+
+def test_the_minimap_draws_the_car_where_the_scene_puts_it(gfx):
+    from gforce.gfx.camera import Camera
+    from gforce.gfx.menu_layout import ui_scale
+    from gforce.gfx.scene import Hud, Minimap
+
+    win, renderer, _ = gfx
+    ring = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    outline = np.stack((0.5 + 0.4 * np.cos(ring), 0.5 + 0.4 * np.sin(ring)), -1)
+    w, h = win.size
+    k = ui_scale(h)
+    side, pad = 190 * k, 12 * k
+    cam = Camera(np.array((0.0, 30.0, -40.0)), np.zeros(3), np.array((0.0, 1.0, 0.0)), (w, h))
+
+    def pixel(car):
+        renderer.draw_frame(cam, None, [], [], Hud(minimap=Minimap(outline, car)))
+        px = win.read_pixels().astype(int)
+        x = w - 20 * k - side + pad + car[0] * (side - 2 * pad)
+        y = 20 * k + pad + car[1] * (side - 2 * pad)
+        return px[int(round(y)), int(round(x))]
+
+    r, g, b = pixel((0.9, 0.5))  # on the ring's right-hand side
+    assert r > 200 and 120 < g < 230 and b < 120  # the car's amber dot
+    r, g, b = pixel((0.1, 0.5))  # moved: the dot follows
+    assert r > 200 and b < 120
