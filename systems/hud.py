@@ -25,7 +25,7 @@ RACE_KEYS = [
     ("pad: triggers", "accelerate / brake (B brakes too)"),
     ("pad: left stick, d-pad", "steer"),
     ("pad: A  /  Y", "boost / back to the last checkpoint"),
-    ("pad: Start", "pause menu (menus: d-pad, A confirms, B back)"),
+    ("pad: Back  /  Start", "restart / pause menu (menus: d-pad, A confirms, B back)"),
 ]
 BOUND_ROWS = 5  # RACE_KEYS' first rows are the race actions' keys, which the player rebinds
 

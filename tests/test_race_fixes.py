@@ -113,6 +113,26 @@ def test_unplugging_the_pad_in_the_editor_pauses_nothing(oval_file):
     assert not game.res.ui.paused and game.res.ui.dialog is None
 
 
+# --- the pad's layout ------------------------------------------------------------------------
+def test_the_pad_drives_with_triggers_boosts_with_a_and_its_buttons_send_the_race_keys():
+    from gforce.intents import PadState
+    from gforce.window.gamepad import Pads
+
+    pads, state = Pads(), PadState()
+    pads.add(1, "Test Pad")
+    pads.axis(1, "righttrigger", 0.7)
+    pads.axis(1, "leftx", -1.0)
+    assert pads.button(1, "a", True, menu_open=False) == []  # A boosts: no key
+    pads.write(state)
+    assert state.boost and state.steer == -1.0 and 0.6 < state.throttle < 0.7
+    assert state.brake == 0.0
+    pressed = {b: pads.button(1, b, True, menu_open=False) for b in ("y", "start", "back")}
+    assert pressed == {"y": [Key("r")], "start": [Key("escape")], "back": [Key("backspace")]}
+    assert pads.button(1, "b", True, menu_open=True) == [Key("escape")]  # in a menu: back
+    pads.write(state)
+    assert state.brake == 1.0  # and while driving B brakes
+
+
 # --- rumble -----------------------------------------------------------------------------------
 class FakeWindow:
     def __init__(self, motors: bool = True):

@@ -6,9 +6,10 @@ strongest input wins), so a second pad never cancels the first.
 
 Layout (the standard one SDL maps every known pad to): the left stick steers (the d-pad
 too), the right trigger is throttle, the left trigger (or B) is brake, A (or the right shoulder)
-boosts, Y is "back to the last checkpoint" (the R key), Start pauses (Esc), the d-pad sends the
-arrow keys, and while a menu is open A and B confirm (Return) and go back (Esc) instead.
-B brakes only while driving: in a menu it means back, and nothing else uses it.
+boosts, Y is "back to the last checkpoint" (the R key), Back restarts the race (Backspace),
+Start pauses (Esc), the d-pad sends the arrow keys, and while a menu is open A and B confirm
+(Return) and go back (Esc) instead. B brakes only while driving: in a menu it means back, and
+nothing else uses it.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from gforce.intents import Key, PadState
 STEER_DEAD_ZONE = 0.15  # a resting stick drifts by up to about a tenth
 TRIGGER_DEAD_ZONE = 0.05
 BUTTON_KEYS = {"dpup": "up", "dpdown": "down", "dpleft": "left", "dpright": "right",
-               "start": "escape", "y": "r"}  # fmt: skip
+               "start": "escape", "y": "r", "back": "backspace"}  # fmt: skip
 MENU_KEYS = {"a": "return", "b": "escape"}  # only while a menu is open: else A/B only drive
 BUTTONS = ("a", "b", "x", "y", "back", "guide", "start", "leftstick", "rightstick",
            "leftshoulder", "rightshoulder", "dpup", "dpdown", "dpleft", "dpright")  # fmt: skip
