@@ -160,8 +160,34 @@ def loop_top(out_dir: Path) -> Path:
     return save(game, out_dir, "loop_top")
 
 
+def ghost(out_dir: Path) -> Path:
+    """The ghost (translucent) beside the car early in the first lap: the best lap is the
+    autopilot's, and the player, on the throttle too, has moved over to the left."""
+    from gforce import resources
+    from gforce.ghost import Ghost, save_ghost
+    from gforce.sim import RaceSim
+    from gforce.state import Mode
+    from gforce.track.build import TrackGeometry
+    from gforce.track.trackfile import load_track
+
+    track = load_track(resources.default_track())
+    sim = RaceSim(TrackGeometry(track), countdown=0.0, autopilot=True)
+    while not sim.finished:
+        sim.step()
+    save_ghost(Ghost.from_lap(sim.last_lap, track))
+    game = open_game(resources.default_track(), Mode.RACE)
+    game.systems["menu"].restart_race()
+    held = game.res.input.held
+    run(game, 60 * 3)  # the countdown
+    for keys_held, frames in ((("w",), 30), (("w", "a"), 30), (("w", "d"), 30), (("w",), 40)):
+        held.clear()
+        held.update(keys_held)
+        run(game, frames)
+    return save(game, out_dir, "ghost")
+
+
 SHOTS = {"menu": menu, "browser": browser, "results": results, "replay": replay,
-         "loop_top": loop_top}  # fmt: skip
+         "loop_top": loop_top, "ghost": ghost}  # fmt: skip
 
 
 def main(argv: list[str]) -> int:
