@@ -87,6 +87,18 @@ def test_the_race_beeps_three_two_one_go_and_the_engine_rises_with_speed():
     assert 0.2 < sum(v * v for v in audio.loops.values() if v) ** 0.5 <= 1.0
 
 
+def test_steering_into_the_wall_is_heard_from_the_physics_steps():
+    game = HeadlessGame(resources.shipped_tracks_dir() / "loop.trk")
+    audio = game.systems["sound"].audio = RecordingBackend()
+    game.res.input.held.update({"w", "d"})  # full throttle, full right, from the start
+    for _ in range(int(8.0 / 0.025)):
+        game.frame(dt=0.025)
+        if any(name.startswith("hit") for name, _ in audio.plays):
+            break
+    hits = [v for name, v in audio.plays if name.startswith("hit")]
+    assert len(hits) == 1 and 0.0 < hits[0] <= 0.64  # at most master × effects
+
+
 def test_every_sound_the_system_plays_is_synthesized():
     assert set(synth.sound_bank()) == set(synth.LOOPS) | set(synth.ONE_SHOTS)
     rig = Rig(speed=30.0)  # the recording backend refuses any other name
