@@ -280,3 +280,31 @@ def test_road_texture_has_markings_and_curbs():
     assert gap.max() < 120
     checker = checker_image(64, cols=4, rows=2)
     assert checker[0, 0, 0] < 50 and checker[0, 20, 0] > 200
+
+
+def test_the_ghost_car_is_a_translucent_blue_car_over_the_road(gfx):
+    win, renderer, geom = gfx
+    pos, fwd, up = straight_pose(geom)
+    cam = ChaseCamera().update(pos, fwd, up, 1 / 60, win.size)
+    renderer.draw_frame(cam, None, [], [], None)
+    road = win.read_pixels().astype(float)
+    renderer.draw_frame(cam, None, [], [], None, ghost_matrix=mat.from_frame(pos, fwd, up))
+    ghost = win.read_pixels().astype(float)
+    changed = np.abs(ghost - road).sum(axis=2) > 30
+    h, w = changed.shape
+    assert changed[int(h * 0.5) : int(h * 0.72), int(w * 0.4) : int(w * 0.6)].mean() > 0.15
+    assert changed[: h // 3].mean() < 0.01 and changed[:, : w // 4].mean() < 0.01
+    seen = ghost[changed]
+    assert (seen[:, 2] > seen[:, 0] + 5).mean() > 0.7, "the ghost is not tinted blue"
+    assert not ((seen[:, 0] > 120) & (seen[:, 1] < 80)).any(), "the solid red car shows"
+    draw_ghost = renderer.car.draw_ghost
+    renderer.car.draw_ghost = lambda model: draw_ghost(model, alpha=1.0)
+    try:
+        renderer.draw_frame(cam, None, [], [], None, ghost_matrix=mat.from_frame(pos, fwd, up))
+        opaque = win.read_pixels().astype(float)
+    finally:
+        renderer.car.draw_ghost = draw_ghost
+    through = np.abs(ghost - road).sum(axis=2)[changed].mean()
+    assert through < 0.75 * np.abs(opaque - road).sum(axis=2)[changed].mean(), "not see-through"
+    renderer.draw_frame(cam, None, [], [], None)  # the solid car's pass is left as it was
+    assert np.array_equal(win.read_pixels().astype(float), road)
