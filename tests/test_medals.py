@@ -104,7 +104,7 @@ def test_every_shipped_track_has_an_author_time_and_medals_without_driving():
         for path in resources.shipped_tracks():
             track = load_track(path)
             author = medals.author_time(track)
-            assert author is not None and author > 10.0, path.name
+            assert author is not None and author > 10.0, f"{path.name}: run tools/author_times.py"
             assert medals.medal_for(track, author * 1.1) is Medal.SILVER
     finally:
         medals.set_background(True)
