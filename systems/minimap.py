@@ -14,8 +14,10 @@ from gforce.events import TrackChanged
 from gforce.gfx.scene import Minimap
 from gforce.state import Mode
 
-DOTS_PER_UNIT = 260  # outline points per side of the unit square the track is fitted into
-MIN_DOTS, MAX_DOTS = 64, 1200
+DOTS_PER_UNIT = 60  # outline points per side of the unit square: 2.8 px apart at 720 px
+MIN_DOTS, MAX_DOTS = 48, 400  # drawn: each dot costs a software renderer a little
+MAX_SAMPLES = 4000  # along the path, before dots on top of each other are dropped
+OVERLAP = 0.7  # dots closer than this many steps apart (a road above a road) are drawn once
 MARGIN = 0.04  # of the square kept clear around the track
 
 
@@ -28,7 +30,8 @@ class MinimapFit:
         extent = max(float((hi - lo).max()), 1e-6)
         self.scale = (1.0 - 2 * MARGIN) / extent
         self.offset = 0.5 - (lo + hi) / 2 * self.scale  # the track centred in the square
-        self.outline = evenly_spaced(xz * self.scale + self.offset, closed)
+        path = evenly_spaced(xz * self.scale + self.offset, closed)
+        self.outline = without_overlaps(path, OVERLAP / DOTS_PER_UNIT)
         self.start = self.place(positions[0])
 
     def place(self, position) -> tuple[float, float]:
@@ -42,9 +45,20 @@ def evenly_spaced(points: np.ndarray, closed: bool) -> np.ndarray:
     steps = np.hypot(*np.diff(path, axis=0).T)
     along = np.concatenate(([0.0], np.cumsum(steps)))
     total = float(along[-1])
-    n = int(np.clip(total * DOTS_PER_UNIT, MIN_DOTS, MAX_DOTS))
+    n = int(np.clip(total * DOTS_PER_UNIT, MIN_DOTS, MAX_SAMPLES))
     at = np.linspace(0.0, total, n, endpoint=not closed)
     return np.stack((np.interp(at, along, path[:, 0]), np.interp(at, along, path[:, 1])), -1)
+
+
+def without_overlaps(points: np.ndarray, cell: float) -> np.ndarray:
+    """The points in path order, one per grid cell (the turns of a helix seen from above are
+    one circle), thinned evenly to at most MAX_DOTS."""
+    cells = np.floor(points / cell).astype(np.int64)
+    _, first = np.unique(cells, axis=0, return_index=True)
+    kept = points[np.sort(first)]
+    if len(kept) > MAX_DOTS:
+        kept = kept[np.linspace(0, len(kept) - 1, MAX_DOTS).astype(np.int64)]
+    return kept
 
 
 def ghost_position(ghost) -> np.ndarray | None:

@@ -336,17 +336,29 @@ def test_no_minimap_in_the_editor(oval_file):
 @given(st.lists(st.tuples(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3)), min_size=2, max_size=30),
        st.booleans())  # fmt: skip
 def test_outline_points_are_evenly_spaced_inside_the_unit_square(points, closed):
-    from gforce.systems.minimap import MinimapFit
+    from gforce.systems.minimap import MAX_DOTS, MinimapFit, evenly_spaced
 
     pos = np.array([(x, 5.0, z) for x, z in points])
     fit = MinimapFit(pos, closed)
-    out = fit.outline
-    assert out.min() >= -1e-9 and out.max() <= 1 + 1e-9
+    assert fit.outline.min() >= -1e-9 and fit.outline.max() <= 1 + 1e-9
+    assert 1 <= len(fit.outline) <= MAX_DOTS
+    xz = pos[:, (0, 2)] * fit.scale + fit.offset
+    out = evenly_spaced(xz, closed)
     gaps = np.hypot(*np.diff(out, axis=0).T)
-    path = np.concatenate((pos, pos[:1])) if closed else pos
-    drawn = np.hypot(*np.diff(path[:, (0, 2)] * fit.scale, axis=0).T).sum()
+    path = np.concatenate((xz, xz[:1])) if closed else xz
+    drawn = np.hypot(*np.diff(path, axis=0).T).sum()
     if drawn > 1e-6:  # a chord is never longer than the equal step along the path
         assert gaps.max() <= drawn / (len(out) - (0 if closed else 1)) + 1e-9
+
+
+def test_a_road_above_a_road_is_drawn_once_on_the_minimap():
+    from gforce.systems.minimap import MinimapFit
+
+    turns = np.linspace(0, 6 * 2 * np.pi, 3000)  # a helix of six turns: one circle from above
+    helix = np.stack((50 * np.cos(turns), turns * 3.0, 50 * np.sin(turns)), -1)
+    one = MinimapFit(helix[:500], False)
+    six = MinimapFit(helix, False)
+    assert len(six.outline) < 2 * len(one.outline)
 
 
 # --- drawn: the road upside down, the HUD's heat bar, wrong way and minimap --------------------

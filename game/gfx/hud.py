@@ -35,6 +35,7 @@ RED = (1.0, 0.33, 0.3, 1.0)
 PANEL = (0.04, 0.05, 0.08, 0.58)
 GHOST = (0.55, 0.8, 1.0, 0.75)  # the ghost car's colour on the minimap
 MINIMAP_SIDE = 190  # pixels at 720 px height
+MINIMAP_LINE = (0.9, 0.92, 0.97, 0.9)
 MEDAL_COLORS = {"AUTHOR": (0.45, 0.85, 1.0, 1.0), "GOLD": (1.0, 0.82, 0.25, 1.0),
                 "SILVER": (0.82, 0.86, 0.92, 1.0), "BRONZE": (0.86, 0.56, 0.32, 1.0)}  # fmt: skip
 SHADOW = (0.0, 0.0, 0.0, 0.6)
@@ -208,6 +209,11 @@ class HudRenderer:
         self.thumbs_wanted: list[tuple] = []  # (key, track) drawn without one this frame
         self._images: list[tuple[int, tuple]] = []  # (texture, (x, y, w, h, radius))
         self._image_gpu: GpuMesh | None = None
+        # The minimap's outline: hundreds of dots that change only with the track or the
+        # window, so made into vertices once and drawn under the rest of the HUD.
+        self._minimap_gpu: GpuMesh | None = None
+        self._minimap_made: tuple | None = None  # (outline, layout) the vertices are for
+        self._minimap_shown = False
 
     # --- primitives (pixels, y down) ----------------------------------------------------------
     def _add(self, rects, uvs, colors, radius: float) -> None:
@@ -297,6 +303,7 @@ class HudRenderer:
         self._build(hud, size, time_s)
         if self.atlas.generation != generation:  # the atlas started over: earlier uvs are stale
             self._build(hud, size, time_s)
+        self._flush_minimap(size)
         self._flush(size)
         self._flush_images(size)
         self.thumbnails.pump(self.thumbs_wanted, budget=1)  # one a frame: the menu never stalls
@@ -307,6 +314,7 @@ class HudRenderer:
         self._blocks = []
         self.menu_rect = self.menu_title = None
         self._images, self.thumbs_wanted = [], []
+        self._minimap_shown = False
         self._race_panel(hud, k)
         self._speed(hud, w, h, k, time_s)
         if hud.minimap is not None:
@@ -435,15 +443,28 @@ class HudRenderer:
 
     def _minimap(self, m: Minimap, w, k: float) -> None:
         """Top right: the track's outline as dots close enough to read as a line, the start
-        line, the ghost and, on top, the car."""
+        line, the ghost and, on top, the car. A dark halo under the dots keeps the line clear
+        over a bright sky without a panel (whose fill would cost a software renderer a
+        millisecond a frame)."""
         side, pad = MINIMAP_SIDE * k, 12 * k
         x, y = w - side - 20 * k, 20 * k
-        self.panel(x, y, side, side)
         inner, origin = side - 2 * pad, np.array((x + pad, y + pad))
         dot = max(2.0, 3.0 * k)
-        points = m.outline * inner + origin
-        self._add(np.hstack((points - dot / 2, points + dot / 2)), self.atlas.white_uv,
-                  (0.86, 0.89, 0.95, 0.85), dot / 2)  # fmt: skip
+        layout = (x, y, side, dot, self.atlas.generation)
+        made = self._minimap_made
+        if made is None or made[0] is not m.outline or made[1] != layout:
+            blocks, self._blocks = self._blocks, []
+            points = m.outline * inner + origin
+            for size, color in ((1.7 * dot, (0.02, 0.03, 0.06, 0.5)), (dot, MINIMAP_LINE)):
+                self._add(np.hstack((points - size / 2, points + size / 2)), self.atlas.white_uv,
+                          color, size / 2)  # fmt: skip
+            verts, self._blocks = self._vertices(), blocks
+            if self._minimap_gpu is None:
+                self._minimap_gpu = GpuMesh(verts, dynamic=True)
+            else:
+                self._minimap_gpu.upload(verts)
+            self._minimap_made = (m.outline, layout)
+        self._minimap_shown = True
         marks = ((m.start, 2.2, WHITE), (m.ghost, 3.2, GHOST), (m.car, 4.0, (0, 0, 0, 0.8)),
                  (m.car, 3.0, AMBER))  # fmt: skip
         for where, size, color in marks:
@@ -451,6 +472,25 @@ class HudRenderer:
                 cx, cy = np.asarray(where) * inner + origin
                 r = size * dot / 2
                 self.panel(cx - r, cy - r, 2 * r, 2 * r, color, radius=r)
+
+    def _flush_minimap(self, size) -> None:
+        """The minimap's outline as last made: one draw, nothing uploaded."""
+        if not self._minimap_shown or self._minimap_gpu is None:
+            return
+        p = self.program.use()
+        p.set_vec2("u_size", size)
+        p.set_int("u_tex", 0)
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+        GL.glBindTexture(GL.GL_TEXTURE_2D, self.atlas.tex)
+        GL.glDisable(GL.GL_DEPTH_TEST)
+        GL.glDisable(GL.GL_CULL_FACE)
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
+        self._minimap_gpu.bind()
+        self._minimap_gpu.draw()
+        GL.glDisable(GL.GL_BLEND)
+        GL.glEnable(GL.GL_CULL_FACE)
+        GL.glEnable(GL.GL_DEPTH_TEST)
 
     def _menu(self, hud: Hud, w, h, k: float) -> None:
         """The panel hugs its text up to menu_layout's widest; rows sit where the layout says
@@ -582,3 +622,5 @@ class HudRenderer:
         self.thumbnails.delete()
         if self._image_gpu is not None:
             self._image_gpu.delete()
+        if self._minimap_gpu is not None:
+            self._minimap_gpu.delete()
