@@ -55,6 +55,12 @@ class Playback:
     def seek(self, step: int) -> None:
         """Go to `step` (clamped to the replay): from the nearest keyframe at or before it, or
         from here when that is closer."""
+        while not self.seek_toward(step, self.steps + 1):
+            pass
+
+    def seek_toward(self, step: int, max_steps: int) -> bool:
+        """Like seek, but simulate at most `max_steps` steps now; True once at `step`. A seek
+        far past what was played so far takes many frames this way instead of freezing one."""
         step = max(0, min(int(step), self.steps))
         k = step - step % self.keyframe_steps
         while k not in self._keyframes:  # not played that far yet: the last one before it
@@ -62,7 +68,8 @@ class Playback:
         if not k <= self.position <= step:
             self._restore(k)
             self.position = k
-        self.advance(step - self.position)
+        self.advance(min(step - self.position, max_steps))
+        return self.position == step
 
     def seek_time(self, seconds: float) -> None:
         self.seek(round(seconds / DT))

@@ -30,6 +30,7 @@ from .race import Banner, RaceState, entity_chunks, race_hud
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0)
 SEEK_SECONDS, FINE_SEEK_SECONDS = 5.0, 1.0  # Left/Right; with Shift
+SEEK_STEPS_PER_FRAME = 240  # one keyframe span (about 0.1 s): seeks back take one frame
 CAMERAS = ("chase", "orbit", "free")
 ORBIT_DISTANCE = 25.0  # m from the car when the orbit camera is chosen
 ORBIT_PER_PIXEL = 0.3  # degrees per pixel dragged
@@ -57,6 +58,7 @@ class ReplaySystem(esper.Processor):
         self.recorder, self.hud_frame = recorder, hud_frame
         self.playback: Playback | None = None
         self.paused = False
+        self.seek_target: int | None = None  # a seek still under way
         self.speed = 1.0
         self.camera = "chase"
         self.free = FreeCamera()
@@ -108,6 +110,7 @@ class ReplaySystem(esper.Processor):
             self.document.status.show(f"cannot replay this track: {err}", 8.0)
             return
         self.paused, self.speed, self.banner = False, 1.0, None
+        self.seek_target: int | None = None  # a seek still under way
         self._steps.reset()
         orbit = self.view.orbit
         self._orbit_saved = (orbit.target.copy(), orbit.yaw, orbit.pitch, orbit.distance)
@@ -143,7 +146,9 @@ class ReplaySystem(esper.Processor):
             return
         if not self.ui.modal:
             self._keys(pb)
-            if not self.paused:
+            if self.seek_target is not None:
+                self._go_on_seeking(pb)
+            elif not self.paused:
                 self._play(pb)
         car = self._sync_car(pb)
         self._camera(car)
@@ -181,9 +186,15 @@ class ReplaySystem(esper.Processor):
             self._switch_camera(CAMERAS[(CAMERAS.index(self.camera) + 1) % len(CAMERAS)])
 
     def _seek(self, pb: Playback, step: int) -> None:
-        pb.seek(step)
+        """Seeking runs over as many frames as it needs (SEEK_STEPS_PER_FRAME each)."""
+        self.seek_target = step
         self.banner = None
         self._steps.reset()
+        self._go_on_seeking(pb)
+
+    def _go_on_seeking(self, pb: Playback) -> None:
+        if pb.seek_toward(self.seek_target, SEEK_STEPS_PER_FRAME):
+            self.seek_target = None
         self.view.chase.reset(pb.sim.car.forward, pb.sim.car.up)
 
     def _switch_camera(self, name: str) -> None:

@@ -173,6 +173,20 @@ def test_seeking_anywhere_gives_the_state_straight_play_had_there(straight, targ
         assert pb.position == step and same_car(pb.sim.car, states[step])
 
 
+def test_a_long_seek_forward_runs_over_several_frames_and_lands_on_the_same_state(straight):
+    """Seeking past what was played simulates a bounded number of steps a frame (the game
+    never freezes on End in a long replay) and ends exactly where straight play was."""
+    _, states = straight
+    replay = synthetic_replay(SYNTHETIC_STEPS)
+    pb = Playback(replay, TrackGeometry(replay.track), keyframe_steps=50)
+    calls = 0
+    while not pb.seek_toward(SYNTHETIC_STEPS, 40):
+        calls += 1
+        assert pb.position == 40 * calls  # 40 steps a call, no more
+    assert pb.position == SYNTHETIC_STEPS and same_car(pb.sim.car, states[-1])
+    assert calls == SYNTHETIC_STEPS // 40
+
+
 def test_a_saved_replay_reads_back_bit_for_bit():
     replay = synthetic_replay(200)
     back = loads_replay(replay.dumps())
