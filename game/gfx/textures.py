@@ -174,6 +174,34 @@ def texture_2d(image: np.ndarray, anisotropy: float = 1.0, mipmaps: bool = True,
     return tex
 
 
+IMAGES_VERSION = 1  # bump when an image function changes: cached copies are then made again
+
+
+def cached_image(name: str, make) -> np.ndarray:
+    """`make()`'s image, kept in the user's cache folder: the procedural textures take about
+    0.3 s of numpy to make, every launch. A missing or damaged copy is made again; a cache
+    that cannot be written only costs the time."""
+    import io
+
+    from gforce import files
+
+    path = files.user_cache_dir() / "textures" / f"{name}-v{IMAGES_VERSION}-{SIZE}.npy"
+    try:
+        image = np.load(io.BytesIO(files.read_regular(path, 64 << 20)), allow_pickle=False)
+        if image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 4:
+            return image
+    except (OSError, ValueError):
+        pass
+    image = make()
+    buffer = io.BytesIO()
+    np.save(buffer, image, allow_pickle=False)
+    try:
+        files.write_atomic(path, buffer.getvalue())
+    except OSError:
+        pass
+    return image
+
+
 class Textures:
     """The track's texture array (road, concrete, checker) and the grass, on the GPU.
 
@@ -185,9 +213,10 @@ class Textures:
     def __init__(self, software: bool):
         aniso = 1.0 if software else min(8.0, max_anisotropy())
         tri = not software
-        layers = [road_image(), concrete_image(), checker_image()]
+        layers = [cached_image("road", road_image), cached_image("concrete", concrete_image),
+                  checker_image()]  # fmt: skip
         self.track = texture_array(layers, aniso, tri)
-        self.grass = texture_2d(grass_image(), aniso, trilinear=tri)
+        self.grass = texture_2d(cached_image("grass", grass_image), aniso, trilinear=tri)
         self.white = texture_2d(np.full((1, 1, 4), 255, np.uint8), mipmaps=False)
 
     def delete(self) -> None:
