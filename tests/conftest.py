@@ -5,3 +5,10 @@ from gforce import medals
 # Racing a track asks for its author time, which the game computes in a background process.
 # The suite races many small tracks: only the tests of medals (which turn it back on) need it.
 medals.set_background(False)
+
+import os  # noqa: E402
+import tempfile  # noqa: E402
+
+# The game's files (tracks, best times, autosaves, settings, caches) go to a folder of this
+# run, never the user's, unless a test sets its own; each xdist worker makes its own.
+os.environ.setdefault("GFORCE_DATA_DIR", tempfile.mkdtemp(prefix="gforce-test-data-"))
