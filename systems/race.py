@@ -137,15 +137,7 @@ class RaceSystem(esper.Processor):
         if sim is None:
             return
         race = sim.race
-        for _, cp in esper.get_component(Checkpoint):
-            if cp.order < 0:
-                continue  # a sprint's start line is never the one to drive through
-            if cp.order == race.next_gate and not race.finished:
-                cp.state = GateState.NEXT
-            elif cp.order < race.next_gate or race.finished:
-                cp.state = GateState.PASSED
-            else:
-                cp.state = GateState.IDLE
+        mark_gates(race)
         if not self.ui.modal:
             self.state.wrong_way_for = wrong_way_time(self.state.wrong_way_for, sim,
                                                       self.clock.dt)  # fmt: skip
@@ -173,6 +165,19 @@ class RaceSystem(esper.Processor):
         elif isinstance(ev, SprintFinished):
             self.state.banner = Banner(f"FINISH  {format_time(ev.time)}",
                                        sub or "Tab: edit · Esc: menu", now + 1e9)  # fmt: skip
+
+
+def mark_gates(race) -> None:
+    """Each Checkpoint entity's state from the race's progress: passed, next or idle."""
+    for _, cp in esper.get_component(Checkpoint):
+        if cp.order < 0:
+            continue  # a sprint's start line is never the one to drive through
+        if cp.order == race.next_gate and not race.finished:
+            cp.state = GateState.NEXT
+        elif cp.order < race.next_gate or race.finished:
+            cp.state = GateState.PASSED
+        else:
+            cp.state = GateState.IDLE
 
 
 def _stat(ev) -> dict:

@@ -13,10 +13,9 @@ import dataclasses
 import esper
 
 from gforce.components.car import Car
-from gforce.components.race import Checkpoint
 from gforce.gfx.free_camera import FreeCamera
 from gforce.gfx.hud import format_time
-from gforce.gfx.scene import GateState, ReplayBar
+from gforce.gfx.scene import ReplayBar
 from gforce.intents import Key, PointerMove, Wheel
 from gforce.playback import Playback
 from gforce.race import CheckpointPassed, LapCompleted, SprintFinished
@@ -26,7 +25,7 @@ from gforce.state import Mode
 from gforce.track.model import TrackError
 
 from .camera import interpolated_pose
-from .race import Banner, RaceState, entity_chunks, race_hud
+from .race import Banner, RaceState, entity_chunks, mark_gates, race_hud
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0)
 SEEK_SECONDS, FINE_SEEK_SECONDS = 5.0, 1.0  # Left/Right; with Shift
@@ -225,15 +224,7 @@ class ReplaySystem(esper.Processor):
         sim = pb.sim
         self.clock.alpha = 1.0 if self.paused else self._steps.alpha
         race = sim.race
-        for _, cp in esper.get_component(Checkpoint):
-            if cp.order < 0:
-                continue
-            if cp.order == race.next_gate and not race.finished:
-                cp.state = GateState.NEXT
-            elif cp.order < race.next_gate or race.finished:
-                cp.state = GateState.PASSED
-            else:
-                cp.state = GateState.IDLE
+        mark_gates(race)
         for _, car in esper.get_component(Car):
             car.state, car.previous = sim.car, sim.previous
             return car

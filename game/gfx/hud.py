@@ -477,6 +477,10 @@ class HudRenderer:
         """The minimap's outline as last made: one draw, nothing uploaded."""
         if not self._minimap_shown or self._minimap_gpu is None:
             return
+        self._draw_overlay(self._minimap_gpu, size)
+
+    def _draw_overlay(self, gpu, size) -> None:
+        """Draw `gpu` (HUD vertices) over the frame: atlas texture, blended, no depth."""
         p = self.program.use()
         p.set_vec2("u_size", size)
         p.set_int("u_tex", 0)
@@ -486,8 +490,8 @@ class HudRenderer:
         GL.glDisable(GL.GL_CULL_FACE)
         GL.glEnable(GL.GL_BLEND)
         GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
-        self._minimap_gpu.bind()
-        self._minimap_gpu.draw()
+        gpu.bind()
+        gpu.draw()
         GL.glDisable(GL.GL_BLEND)
         GL.glEnable(GL.GL_CULL_FACE)
         GL.glEnable(GL.GL_DEPTH_TEST)
@@ -598,22 +602,8 @@ class HudRenderer:
     def _flush(self, size) -> None:
         if not self._blocks:
             return
-        verts = self._vertices()
-        self.gpu.upload(verts)
-        p = self.program.use()
-        p.set_vec2("u_size", size)
-        p.set_int("u_tex", 0)
-        GL.glActiveTexture(GL.GL_TEXTURE0)
-        GL.glBindTexture(GL.GL_TEXTURE_2D, self.atlas.tex)
-        GL.glDisable(GL.GL_DEPTH_TEST)
-        GL.glDisable(GL.GL_CULL_FACE)
-        GL.glEnable(GL.GL_BLEND)
-        GL.glBlendFunc(GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)
-        self.gpu.bind()
-        self.gpu.draw()
-        GL.glDisable(GL.GL_BLEND)
-        GL.glEnable(GL.GL_CULL_FACE)
-        GL.glEnable(GL.GL_DEPTH_TEST)
+        self.gpu.upload(self._vertices())
+        self._draw_overlay(self.gpu, size)
 
     def delete(self) -> None:
         self.atlas.delete()
