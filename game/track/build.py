@@ -289,19 +289,41 @@ class TrackGeometry:
         parts_r = [g.samples.roll[:-1] for g in segs] + [segs[-1].samples.roll[-1:]]
         return np.concatenate(parts_t), np.concatenate(parts_p), np.concatenate(parts_r)
 
-    def _store(self, window: list[int], base_right, signs, tangent, roll) -> None:
+    def _store(self, window: list[int], base_right, signs, tangent, roll) -> set[int]:
+        """The window's frames into its segments; returns the segments whose frames changed
+        (the others are kept as they are, objects and all)."""
         right, up = frames.apply_roll(tangent, base_right, roll)
-        off = 0
-        for k in window:
-            g = self.segments[k]
-            m = len(g.samples.t)
-            r, u, sign = right[off : off + m], up[off : off + m], signs[off : off + m]
-            off += m - 1
-            if g.right is not None and (np.array_equal(g.right, r) and np.array_equal(g.up, u)
-                                        and np.array_equal(g.base_sign, sign)):  # fmt: skip
+        segs = [self.segments[k] for k in window]
+        counts = np.array([len(g.samples.t) for g in segs])
+        offsets = np.concatenate(([0], np.cumsum(counts[:-1] - 1)))  # joints are shared
+        same = self._same_frames(segs, counts, offsets, right, up, signs)
+        changed = set()
+        for k, off, m, keep in zip(window, offsets.tolist(), counts.tolist(), same, strict=True):
+            if keep:
                 continue  # the same frames: keep the segment as it is
             g = self._own(k)
-            g.right, g.up, g.base_sign = r.copy(), u.copy(), sign.copy()
+            g.right = right[off : off + m].copy()
+            g.up = up[off : off + m].copy()
+            g.base_sign = signs[off : off + m].copy()
+            changed.add(k)
+        return changed
+
+    @staticmethod
+    def _same_frames(segs, counts, offsets, right, up, signs) -> list[bool]:
+        """Per segment: are its stored frames exactly these? One pass over the window (a
+        structural rebuild asks this of every segment of the track)."""
+        known = [g.right is not None for g in segs]
+        if not any(known):
+            return known
+        have = [g for g, ok in zip(segs, known, strict=True) if ok]
+        spans = zip(offsets.tolist(), counts.tolist(), known, strict=True)
+        idx = np.concatenate([np.arange(o, o + m) for o, m, ok in spans if ok])
+        eq = ((np.concatenate([g.right for g in have]) == right[idx]).all(axis=1)
+              & (np.concatenate([g.up for g in have]) == up[idx]).all(axis=1)
+              & (np.concatenate([g.base_sign for g in have]) == signs[idx]))  # fmt: skip
+        starts = np.concatenate(([0], np.cumsum([len(g.samples.t) for g in have])[:-1]))
+        same_known = iter(np.logical_and.reduceat(eq, starts).tolist())
+        return [next(same_known) if ok else False for ok in known]
 
     def _solve_window(self, window: list[int]) -> bool:
         """Frames for one window; False when the inversion state after it changed."""
@@ -331,7 +353,6 @@ class TrackGeometry:
 
     def _solve_all(self, must_sweep: set[int]) -> set[int]:
         n = len(self.segments)
-        old = [(g.right, g.up) for g in self.segments]
         window = list(range(n))
         tangent, pos, roll = self._concat(window)
         if self.closed:  # the last sample is the seam again: solve without it, then copy
@@ -340,14 +361,8 @@ class TrackGeometry:
             signs = np.concatenate((signs, signs[:1]))
         else:
             base_right, signs, _ = frames.base_frames(tangent, pos, 1)
-        self._store(window, base_right, signs, tangent, roll)
-        changed = set(must_sweep)
-        for k, g in enumerate(self.segments):
-            r, u = old[k]
-            if g.mesh is None or r is None or not (
-                np.array_equal(r, g.right) and np.array_equal(u, g.up)
-            ):
-                changed.add(k)
+        changed = set(must_sweep) | self._store(window, base_right, signs, tangent, roll)
+        changed |= {k for k, g in enumerate(self.segments) if g.mesh is None}
         for k in sorted(changed):
             self._sweep(k)
         self._check_rules(changed)
