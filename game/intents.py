@@ -47,6 +47,8 @@ class Key:
     ctrl: bool = False
     shift: bool = False
     text: str = ""  # the character typed, for text fields ("" from a gamepad)
+    action: str = ""  # from a gamepad button that means a race action ("reset", "restart"):
+    # it keeps that meaning whatever key the player bound the action to
 
 
 @dataclass(frozen=True)

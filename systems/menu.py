@@ -238,7 +238,7 @@ class MenuSystem(esper.Processor):
         for intent in list(self.intents):
             if not isinstance(intent, Key) or intent.ctrl:
                 continue
-            if intent.key in restart:
+            if intent.key in restart or intent.action == "restart":
                 self.intents.remove(intent)
                 self.restart_race()
                 return
@@ -346,7 +346,8 @@ class MenuSystem(esper.Processor):
             self._activate()
         elif key == "e" and st.screen is Screen.TRACKS:
             self._open_selected(Mode.EDITOR)
-        elif st.screen is Screen.RESULTS and key in self.settings.bindings.get("restart", ()):
+        elif st.screen is Screen.RESULTS and (key in self.settings.bindings.get("restart", ())
+                                              or intent.action == "restart"):
             self.restart_race()
         elif key in ("escape", "backspace"):
             self._back()

@@ -59,7 +59,8 @@ class RaceControlSystem(esper.Processor):
                 c.brake = max(c.brake, pad.brake)
                 c.boost = c.boost or pad.boost
             c.reset = car.controls.reset or any(
-                isinstance(i, Key) and i.key in reset_keys and not i.ctrl for i in self.intents
+                isinstance(i, Key) and ((i.key in reset_keys and not i.ctrl) or i.action == "reset")
+                for i in self.intents
             )
             car.controls = c
 

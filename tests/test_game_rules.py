@@ -300,3 +300,17 @@ def test_a_failing_autosave_is_said_once_and_the_game_goes_on(tmp_path):
         doc.status.show("", 0.0)
     assert FullDisk.writes == 3 and doc.dirty
     assert shown[0].startswith("autosave failed") and shown[1:] == ["", ""]
+
+
+def test_the_pads_reset_button_resets_whatever_key_reset_is_bound_to():
+    from gforce.intents import Key
+
+    game = HeadlessGame(TRACKS / "default.trk")
+    game.res.settings.bindings["reset"] = ("k",)  # the player moved reset off R
+    game.frames(40, dt=0.1)  # countdown over
+    game.res.input.held.add("w")
+    game.frames(40, dt=0.1)
+    game.res.input.held.discard("w")
+    game.frame(Key("r", action="reset"))  # the pad's Y
+    game.frame()
+    assert any(e["kind"] == "reset" for e in game.res.stats.events)

@@ -185,8 +185,8 @@ def test_pad_buttons_send_the_keys_a_keyboard_would(fresh):
                                    pygame.CONTROLLER_BUTTON_DPAD_DOWN,
                                    pygame.CONTROLLER_BUTTON_Y, pygame.CONTROLLER_BUTTON_START,
                                    pygame.CONTROLLER_BUTTON_A, pygame.CONTROLLER_BUTTON_B)]
-    out = fresh.translate(presses, state, SIZE)
-    assert out == [Key("up"), Key("down"), Key("r"), Key("escape")]  # A and B only drive
+    out = fresh.translate(presses, state, SIZE)  # A and B only drive
+    assert out == [Key("up"), Key("down"), Key("r", action="reset"), Key("escape")]
     assert state.held == set()  # a pad never holds keyboard keys
     state.menu_open = True
     out = fresh.translate([button(pygame.CONTROLLER_BUTTON_A, down=False),

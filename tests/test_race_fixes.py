@@ -127,7 +127,8 @@ def test_the_pad_drives_with_triggers_boosts_with_a_and_its_buttons_send_the_rac
     assert state.boost and state.steer == -1.0 and 0.6 < state.throttle < 0.7
     assert state.brake == 0.0
     pressed = {b: pads.button(1, b, True, menu_open=False) for b in ("y", "start", "back")}
-    assert pressed == {"y": [Key("r")], "start": [Key("escape")], "back": [Key("backspace")]}
+    assert pressed == {"y": [Key("r", action="reset")], "start": [Key("escape")],
+                       "back": [Key("backspace", action="restart")]}
     assert pads.button(1, "b", True, menu_open=True) == [Key("escape")]  # in a menu: back
     pads.write(state)
     assert state.brake == 1.0  # and while driving B brakes

@@ -210,7 +210,7 @@ def test_a_pad_plugged_in_after_launch_drives_and_unplugged_stops(window, pads):
     poll_until(window, state, lambda s: s.pad.throttle == 1.0 and s.pad.boost)
     assert state.pad == PadState(connected=True, steer=-1.0, throttle=1.0, brake=0.0, boost=True)
     pads.sdl.SDL_JoystickSetVirtualButton(js, 3, 1)  # Y: back to the last checkpoint
-    assert poll_until(window, state, lambda s: False, polls=3) == [Key("r")]
+    assert poll_until(window, state, lambda s: False, polls=3) == [Key("r", action="reset")]
     pads.detach_all()
     out = poll_until(window, state, lambda s: not s.pad.connected)
     assert [type(i) for i in out] == [PadDisconnected] and state.pad == PadState()

@@ -23,6 +23,7 @@ TRIGGER_DEAD_ZONE = 0.05
 BUTTON_KEYS = {"dpup": "up", "dpdown": "down", "dpleft": "left", "dpright": "right",
                "start": "escape", "y": "r", "back": "backspace"}  # fmt: skip
 MENU_KEYS = {"a": "return", "b": "escape"}  # only while a menu is open: else A/B only drive
+BUTTON_ACTIONS = {"y": "reset", "back": "restart"}  # race actions, whatever their keys
 BUTTONS = ("a", "b", "x", "y", "back", "guide", "start", "leftstick", "rightstick",
            "leftshoulder", "rightshoulder", "dpup", "dpdown", "dpleft", "dpright")  # fmt: skip
 AXES = ("leftx", "lefty", "rightx", "righty", "lefttrigger", "righttrigger")
@@ -92,10 +93,10 @@ class Pads:
             buttons.discard(button)
             return []
         buttons.add(button)
-        keys = [MENU_KEYS[button]] if menu_open and button in MENU_KEYS else []
+        out = [Key(MENU_KEYS[button])] if menu_open and button in MENU_KEYS else []
         if button in BUTTON_KEYS:
-            keys.append(BUTTON_KEYS[button])
-        return [Key(k) for k in keys]
+            out.append(Key(BUTTON_KEYS[button], action=BUTTON_ACTIONS.get(button, "")))
+        return out
 
     def release_all(self) -> None:
         """Focus lost: SDL stops reporting the pads, so nothing may stay pressed."""
