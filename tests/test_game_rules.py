@@ -66,40 +66,33 @@ def test_countdown_holds_the_car_then_the_autopilot_passes_the_first_checkpoint_
     assert states[0] is GateState.PASSED and states[1] is GateState.NEXT
 
 
-def test_a_sprint_ends_standing_at_its_finish_with_the_final_time_on_the_main_timer():
-    game = HeadlessGame(TRACKS / "sprint.trk", autopilot=True)
-    for _ in range(900):
-        game.frame(dt=0.1)
-        if race(game).finished:
-            break
-    assert race(game).finished, "the autopilot did not finish the sprint in 90 s"
-    game.frames(30, dt=0.1)  # three more seconds: nothing moves, nothing falls
-    st = car().state
-    assert st.on_track and st.speed == 0.0
-    kinds = [e["kind"] for e in game.res.stats.events]
-    assert kinds.count("finish") == 1
-    final = game.res.stats.laps[-1]["time"]
-    hud = game.res.hud.hud
-    assert hud.message is None and hud.results.title == "FINISH"  # the results replace the banner
-    assert abs(hud.results.time - final) < 1e-9 and abs(hud.lap_time - final) < 1e-9
-    assert final > 10.0
-
-
-def test_the_game_and_gforce_drive_give_the_same_sprint_time_to_the_millisecond(capsys):
+def test_the_game_and_gforce_drive_give_the_same_sprint_which_ends_standing_at_its_finish(
+        capsys):  # fmt: skip
     """The game: a 3-2-1 countdown, uneven frames into the accumulator, the race system and the
-    physics system of the real world. `gforce drive --boost`: one fixed step after another."""
+    physics system of the real world. `gforce drive --boost`: one fixed step after another.
+    The same steps, the same time to the millisecond; then the car stands on its finish line
+    and the results (and the main timer) show the final time."""
     game = HeadlessGame(TRACKS / "sprint.trk", autopilot=True)
-    dts = [1 / 60, 1 / 45, 1 / 144, 0.05]  # uneven frames: the fixed steps are the same
-    for i in range(20000):
+    dts = [0.1, 1 / 15, 1 / 30, 0.15]  # uneven frames: the fixed steps are the same
+    for i in range(2000):
         game.frame(dt=dts[i % len(dts)])
         if race(game).finished:
             break
+    assert race(game).finished, "the autopilot did not finish the sprint"
     assert run_drive(TRACKS / "sprint.trk", boost=True, json_out=True) == 0
     driven = json.loads(capsys.readouterr().out)
     lap = race(game).laps[0]
     assert game.res.race.sim.steps == driven["steps"]
     assert [lap.time, *lap.splits] == [driven["laps"][0]["time"], *driven["laps"][0]["splits"]]
-    assert round(game.res.stats.laps[-1]["time"], 3) == round(driven["laps"][0]["time"], 3)
+    final = game.res.stats.laps[-1]["time"]
+    assert round(final, 3) == round(driven["laps"][0]["time"], 3) and final > 10.0
+    game.frames(30, dt=0.1)  # three more seconds: nothing moves, nothing falls
+    st = car().state
+    assert st.on_track and st.speed == 0.0
+    assert [e["kind"] for e in game.res.stats.events].count("finish") == 1
+    hud = game.res.hud.hud
+    assert hud.message is None and hud.results.title == "FINISH"  # the results replace the banner
+    assert abs(hud.results.time - final) < 1e-9 and abs(hud.lap_time - final) < 1e-9
 
 
 def test_r_puts_the_car_back_at_the_last_checkpoint():
