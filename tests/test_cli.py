@@ -126,7 +126,9 @@ def test_headless_commands_never_load_pygame_or_opengl():
 
 def test_export_writes_all_three_formats_that_an_outside_checker_accepts(tmp_path):
     outs = []
-    for track in TRACKS:  # the entry point in this process: 21 launches would take a minute
+    # A circuit with a loop and an open track (each shipped track's mesh is checked in
+    # tests/test_shipped_tracks.py); the entry point runs in this process.
+    for track in (t for t in TRACKS if t.stem in ("loop", "spiral")):
         for suffix in (".obj", ".glb", ".json"):
             out = tmp_path / f"{track.stem}{suffix}"
             assert cli.main(["export", str(track), "-o", str(out)]) == 0
