@@ -181,7 +181,9 @@ def autopilot_run(geom: TrackGeometry, boost: bool) -> dict:
     return {"finished": sim.finished, "events": seen}
 
 
-SHIPPED_DRIVES = [(p, True) for p in SHIPPED]  # boost: the game's autopilot, the fastest
+# Boost: the game's autopilot, the fastest. The sprint is driven, hit-free, by
+# tests/test_game_rules.py's game-versus-drive test.
+SHIPPED_DRIVES = [(p, True) for p in SHIPPED if p.stem != "sprint"]
 
 
 @pytest.mark.parametrize("path,boost", SHIPPED_DRIVES,

@@ -84,6 +84,9 @@ def test_the_game_and_gforce_drive_give_the_same_sprint_which_ends_standing_at_i
     lap = race(game).laps[0]
     assert game.res.race.sim.steps == driven["steps"]
     assert [lap.time, *lap.splits] == [driven["laps"][0]["time"], *driven["laps"][0]["splits"]]
+    assert driven["falls"] == driven["resets"] == 0 and game.res.race.sim.falls == 0
+    hits = [e for e in game.res.stats.events if e["kind"] in ("fall", "reset")]
+    assert hits == []
     final = game.res.stats.laps[-1]["time"]
     assert round(final, 3) == round(driven["laps"][0]["time"], 3) and final > 10.0
     game.frames(30, dt=0.1)  # three more seconds: nothing moves, nothing falls
