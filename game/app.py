@@ -253,7 +253,7 @@ def open_replay(path: str, bus: EventBus, status: Status):
 
 def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=None, fullscreen=False,
             offscreen=False, frames=None, autopilot=False, stats_path=None,
-            screenshot_path=None, replay_path=None, **_ignored) -> int:  # fmt: skip
+            screenshot_path=None, replay_path=None) -> int:  # fmt: skip
     """mode: Mode, or the command's name ("play", "edit", "menu"); replay_path: watch that replay
     file (on the track it carries) instead. The player's saved settings apply;
     a size or full screen given here wins over theirs (an offscreen window ignores theirs)."""

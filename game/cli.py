@@ -203,7 +203,6 @@ def cmd_window(args: argparse.Namespace, mode: str) -> int:
         autopilot=args.autopilot,
         stats_path=args.stats,
         screenshot_path=args.screenshot,
-        track_given=args.track is not None,
     )
 
 
