@@ -67,7 +67,7 @@ def make_resources(document: TrackDocument, mode: Mode, size=(1280, 720),
     from .systems.menu import MenuState
     from .systems.race import RaceState
 
-    res = Resources(document.bus, document, Ui(mode, document.bus), status=document.status)
+    res = Resources(document.bus, document, Ui(mode), status=document.status)
     res.view = View(size=tuple(size), orbit=OrbitCamera(), chase=ChaseCamera())
     res.recorder = RunRecorder()
     res.view.orbit.frame([p.pos for p in document.track.points])

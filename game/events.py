@@ -87,12 +87,6 @@ class EditRefused:
     reason: str
 
 
-@dataclass(frozen=True)
-class ModeChanged:
-    old: Any  # gforce.state.Mode
-    new: Any
-
-
 class EventBus:
     """Typed dispatch: `subscribe(TrackChanged, handler)`, `send(TrackChanged(...))`."""
 
@@ -105,6 +99,3 @@ class EventBus:
     def send(self, event: object) -> None:
         for handler in list(self._handlers.get(type(event), ())):
             handler(event)
-
-    def subscribers(self, kind: type) -> int:
-        return len(self._handlers.get(kind, ()))

@@ -20,8 +20,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from .events import EventBus, ModeChanged
-
 
 class Mode(enum.Enum):
     MENU = "menu"  # the main menu, the track browser, settings
@@ -65,11 +63,10 @@ class Status:
 
 class Ui:
     """The mode and the modal state. `switch(mode)` runs the old mode's exit hooks, then the new
-    mode's enter hooks (systems register them), then sends ModeChanged."""
+    mode's enter hooks (systems register them)."""
 
-    def __init__(self, mode: Mode, bus: EventBus):
+    def __init__(self, mode: Mode):
         self.mode = mode
-        self.bus = bus
         self.dialog: Any = None  # the open gforce.systems.ui.Dialog, or None
         self.paused = False
         self.show_help = False
@@ -91,7 +88,6 @@ class Ui:
         self.paused = False
         for hook in self._enter[mode]:
             hook()
-        self.bus.send(ModeChanged(old, mode))
 
     def enter_current(self) -> None:
         """At start-up: the first mode's enter hooks."""

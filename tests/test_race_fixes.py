@@ -147,7 +147,7 @@ class FakeWindow:
 
 def pad_system(window) -> tuple[PadSystem, EventBus, Clock]:
     bus, clock = EventBus(), Clock()
-    ui = Ui(Mode.RACE, bus)
+    ui = Ui(Mode.RACE)
     return PadSystem(ui, [], clock, Status(), bus, lambda: None, window), bus, clock
 
 

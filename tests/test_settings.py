@@ -26,7 +26,6 @@ from hypothesis import strategies as st
 from gforce import app, resources
 from gforce import settings as saved
 from gforce.components.car import Car
-from gforce.events import EventBus
 from gforce.gfx.camera import ChaseCamera
 from gforce.gfx.hud import speed_text
 from gforce.intents import Resize
@@ -335,7 +334,7 @@ def test_window_size_full_screen_and_vsync_apply_live_and_f11_is_kept():
     window = open_window((320, 200), offscreen=False, samples=0)  # a real window, SDL offscreen
     try:
         s = Settings(window_size=(320, 200))
-        ui = Ui(Mode.RACE, EventBus())
+        ui = Ui(Mode.RACE)
         view, intents, clock = View(size=window.size, chase=ChaseCamera()), Intents(), Clock()
         system = SettingsSystem(s, view, ui, intents, clock, Status(), HudFrame(), window)
         s.window_size = (400, 240)
@@ -377,7 +376,7 @@ def test_antialiasing_switches_live_where_the_context_has_samples():
 
         GL = load_gl()
         s = Settings()
-        system = SettingsSystem(s, View(chase=ChaseCamera()), Ui(Mode.RACE, EventBus()),
+        system = SettingsSystem(s, View(chase=ChaseCamera()), Ui(Mode.RACE),
                                 Intents(), Clock(), Status(), HudFrame(), window)  # fmt: skip
         assert GL.glIsEnabled(GL.GL_MULTISAMPLE)
         s.antialias = False

@@ -44,7 +44,7 @@ class Rig:
         esper.switch_world("sound-test")
         esper.clear_database()
         self.bus, self.clock, self.settings = EventBus(), Clock(), Settings()
-        self.ui = Ui(Mode.RACE, self.bus)
+        self.ui = Ui(Mode.RACE)
         self.car = SimpleNamespace(speed=speed, boosting=False, wall_contact=False,
                                    on_track=True)  # fmt: skip
         self.race = SimpleNamespace(phase=RacePhase.RACING, best=None)

@@ -2,7 +2,7 @@
 culling, triangle ranges for drawing) and the GPU buffers of the segments they belong to.
 
 The game builds it from its TrackChunk and SegmentBuffers entities whenever the track changes;
-code without an ECS world (tests, benchmarks) builds it from a geometry and a TrackRenderer.
+code without an ECS world (tests, benchmarks) lets the track renderer make its own.
 """
 
 from __future__ import annotations
@@ -33,22 +33,5 @@ class ChunkTable:
         slot = np.asarray(slots, dtype=np.int64).reshape(n)
         return cls(center, radius, slot, tri0, tri0 + count, list(buffers))
 
-    @classmethod
-    def of_geometry(cls, geom, track_renderer) -> ChunkTable:
-        """Every chunk of `geom`, drawn from the buffers `track_renderer` holds for it."""
-        chunks = [c for g in geom.segments for c in g.chunks]
-        slots = [k for k, g in enumerate(geom.segments) for _ in g.chunks]
-        return cls.build(chunks, slots, track_renderer.segments)
-
-    @classmethod
-    def empty(cls) -> ChunkTable:
-        return cls.build([], [], [])
-
     def __len__(self) -> int:
         return len(self.radius)
-
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        if not len(self):
-            return np.zeros(3), np.zeros(3)
-        r = self.radius[:, None]
-        return (self.center - r).min(axis=0), (self.center + r).max(axis=0)

@@ -124,12 +124,6 @@ class TrackRenderer:
         self._table: ChunkTable | None = None
         self.stats["chunks"] = len(chunks)
 
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        if not len(self._center):
-            return np.zeros(3), np.zeros(3)
-        r = self._radius[:, None]
-        return (self._center - r).min(axis=0), (self._center + r).max(axis=0)
-
     # --- drawing ------------------------------------------------------------------------------
     def own_table(self) -> ChunkTable:
         """Every chunk of the track last uploaded (for callers without chunk entities)."""
