@@ -1,8 +1,10 @@
 """The game: builds the ECS world from typed resources and runs the main loop.
 
-Systems run in this order every frame: input → dialogs → modes and files → editor tool →
-commands → regeneration → race controls → physics (fixed 120 Hz steps with an accumulator;
-rendering interpolates between the last two states) → race → camera → HUD → render.
+Systems run in this order every frame (`order` in build_world): input → dialogs → menu →
+modes and files → gamepad → editor tool → commands → regeneration → race controls → physics
+(fixed 120 Hz steps with an accumulator; rendering interpolates between the last two states)
+→ race → ghost → medals → sound → camera → HUD → minimap → menu HUD → settings → replay →
+render.
 
 A key press travels one way: window backend → intent → input system → editor tool → edit
 event → command system → track document (validated) → TrackChanged → regeneration → chunk
