@@ -26,6 +26,7 @@ class Request(enum.Enum):
     EDITOR = enum.auto()  # switch to the editor
     RESTART = enum.auto()  # restart the race
     PLACE_WORLD = enum.auto()  # place the ground and scenery for the track as it is now
+    MENU = enum.auto()  # the main menu (the track stays open, unsaved work and all)
     QUIT = enum.auto()
 
 

@@ -81,6 +81,7 @@ class ModeSystem(esper.Processor):
         handlers = {
             Request.RACE: lambda: self.ui.switch(Mode.RACE),
             Request.EDITOR: lambda: self.ui.switch(Mode.EDITOR),
+            Request.MENU: lambda: self.ui.switch(Mode.MENU),
             Request.RESTART: self.restart,
             Request.SAVE: self.save,
             Request.SAVE_AS: self.save_as_dialog,
@@ -141,7 +142,7 @@ class ModeSystem(esper.Processor):
         items += [("Save", then(Request.SAVE)), ("Save as...", then(Request.SAVE_AS)),
                   ("Open track...", then(Request.OPEN)), ("New track", then(Request.NEW)),
                   ("Keys", lambda: (resume(), setattr(ui, "show_help", True))),
-                  ("Quit", then(Request.QUIT))]  # fmt: skip
+                  ("Main menu", then(Request.MENU)), ("Quit", then(Request.QUIT))]  # fmt: skip
         ui.dialog = Dialog("Paused", items, on_cancel=resume)
 
     # --- files --------------------------------------------------------------------------------

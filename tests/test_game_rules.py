@@ -310,3 +310,17 @@ def test_the_pads_reset_button_resets_whatever_key_reset_is_bound_to():
     game.frame(Key("r", action="reset"))  # the pad's Y
     game.frame()
     assert any(e["kind"] == "reset" for e in game.res.stats.events)
+
+
+@pytest.mark.parametrize("mode", [Mode.RACE, Mode.EDITOR])
+def test_the_pause_menu_leads_back_to_the_main_menu_keeping_the_track(mode):
+    game = HeadlessGame(TRACKS / "loop.trk", mode=mode)
+    doc = game.document
+    if mode is Mode.EDITOR:  # unsaved work comes along: nothing is dropped on the way
+        assert doc.apply(SetWidth(doc.track, 2, doc.track.points[2].width + 1.0, None))
+    game.key("escape")
+    rows = game.res.ui.dialog.rows()
+    game.res.ui.dialog.selected = rows.index("Main menu")
+    game.key("return")
+    assert game.res.ui.mode is Mode.MENU and game.res.ui.dialog is None
+    assert doc.path == TRACKS / "loop.trk" and doc.dirty is (mode is Mode.EDITOR)
