@@ -265,6 +265,7 @@ def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=None, fullscreen
     if not isinstance(mode, Mode):
         mode = {"edit": Mode.EDITOR, "editor": Mode.EDITOR, "menu": Mode.MENU}.get(mode, Mode.RACE)
     bus, status = EventBus(), Status()
+    code = 0
     loaded = saved_settings.load()
     if loaded.warning:
         print(loaded.warning, file=sys.stderr)
@@ -312,7 +313,11 @@ def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=None, fullscreen
             if frames is not None:
                 game.frame_ms.append((time.perf_counter() - game._last) * 1e3)
             if screenshot_path:
-                game.window.save_screenshot(screenshot_path)
+                try:
+                    game.window.save_screenshot(screenshot_path)
+                except OSError as err:  # a WriteError: one line naming the file
+                    print(files.display_name(str(err)), file=sys.stderr)
+                    code = 1
         finally:
             if stats_path:
                 _write_stats(stats_path, game.frame_ms, game.res.stats)
@@ -320,7 +325,7 @@ def run_app(track_path: str, mode: Mode | str = Mode.RACE, size=None, fullscreen
     finally:
         if recovery is not None:
             recovery.close()  # a clean exit: this game's autosave was saved or discarded
-    return 0
+    return code
 
 
 def _platform_error(err: Exception) -> bool:

@@ -110,3 +110,13 @@ def test_no_display_is_one_line_and_exit_1(tmp_path, capsys, monkeypatch):
         "gforce: cannot open a window: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
         "--offscreen runs headless"
     ]
+
+
+def test_a_screenshot_that_cannot_be_written_is_one_line_and_exit_1(tmp_path):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("a file where the folder should be")
+    res = run_game(tmp_path, "play", "tracks/sprint.trk", "--offscreen", "--size", "320x180",
+                   "--frames", "1", "--screenshot", str(blocker / "shot.png"))  # fmt: skip
+    assert res.returncode == 1
+    lines = [ln for ln in res.stderr.splitlines() if "no sound" not in ln]
+    assert len(lines) == 1 and "shot.png" in lines[0] and "Traceback" not in res.stderr

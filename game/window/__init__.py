@@ -100,13 +100,18 @@ class WindowBackend:
         return read_pixels(self.size)
 
     def save_screenshot(self, path) -> Path:
-        """Save the frame drawn so far as PNG; returns the path."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
+        """Save the frame drawn so far as PNG, atomically (gforce.files.write_atomic); returns
+        the path. Raises WriteError (one line) when it cannot be written."""
+        import io
+
+        from gforce.files import write_atomic
+
         pixels = self.read_pixels()
         h, w = pixels.shape[:2]
-        self._pg.image.save(self._pg.image.frombuffer(pixels.tobytes(), (w, h), "RGB"), str(path))
-        return path
+        png = io.BytesIO()
+        self._pg.image.save(self._pg.image.frombuffer(pixels.tobytes(), (w, h), "RGB"), png,
+                            "shot.png")  # fmt: skip
+        return write_atomic(Path(path), png.getvalue())
 
     def close(self) -> None:
         self._events.close()
