@@ -103,30 +103,29 @@ def user_data_dir() -> Path:
     return Path(platformdirs.user_data_dir(APP_NAME, appauthor=False))
 
 
-def user_config_dir() -> Path:
-    """The user's settings folder: GFORCE_CONFIG_DIR, else <GFORCE_DATA_DIR>/config when that
-    is set (so tests never touch real settings), else the platform's folder for "gforce"."""
-    override = os.environ.get("GFORCE_CONFIG_DIR")
+def _derived_dir(env: str, sub: str, platform_dir: str) -> Path:
+    """A user folder beside the data: `env` overrides it; with GFORCE_DATA_DIR set it is
+    <data>/<sub> (so tests never touch the user's real folders); else platformdirs'
+    `platform_dir` for "gforce"."""
+    override = os.environ.get(env)
     if override:
         return Path(override)
     if os.environ.get("GFORCE_DATA_DIR"):
-        return user_data_dir() / "config"
+        return user_data_dir() / sub
     import platformdirs
 
-    return Path(platformdirs.user_config_dir(APP_NAME, appauthor=False))
+    return Path(getattr(platformdirs, platform_dir)(APP_NAME, appauthor=False))
+
+
+def user_config_dir() -> Path:
+    """The user's settings folder: GFORCE_CONFIG_DIR, else <GFORCE_DATA_DIR>/config."""
+    return _derived_dir("GFORCE_CONFIG_DIR", "config", "user_config_dir")
 
 
 def user_cache_dir() -> Path:
-    """Things the game can make again (thumbnails, author times): GFORCE_CACHE_DIR, else
-    <GFORCE_DATA_DIR>/cache when that is set (tests), else the platform's cache folder."""
-    override = os.environ.get("GFORCE_CACHE_DIR")
-    if override:
-        return Path(override)
-    if os.environ.get("GFORCE_DATA_DIR"):
-        return user_data_dir() / "cache"
-    import platformdirs
-
-    return Path(platformdirs.user_cache_dir(APP_NAME, appauthor=False))
+    """Things the game can make again (thumbnails, author times, textures): GFORCE_CACHE_DIR,
+    else <GFORCE_DATA_DIR>/cache."""
+    return _derived_dir("GFORCE_CACHE_DIR", "cache", "user_cache_dir")
 
 
 def user_tracks_dir() -> Path:

@@ -64,6 +64,17 @@ def entity_chunks() -> list:
     return found
 
 
+def physics_world(state: RaceState, geom) -> World:
+    """The physics world of `geom`, kept in the race state: its collision index is built from
+    the TrackChunk entities, again only when the track changed since (TrackChanged)."""
+    if state.world is None or state.world.geom is not geom:
+        state.world = World(geom, chunks=entity_chunks() or None)
+    elif state.world_stale:
+        state.world.rebuild(entity_chunks() or None)
+    state.world_stale = False
+    return state.world
+
+
 class RaceSystem(esper.Processor):
     def __init__(self, ui, clock, view, document, race_state, stats, settings, bus):
         self.ui, self.clock, self.view, self.document = ui, clock, view, document
@@ -79,15 +90,7 @@ class RaceSystem(esper.Processor):
 
     # --- lifecycle ----------------------------------------------------------------------------
     def world(self) -> World:
-        """The physics world of the document's geometry, its collision index built from the
-        TrackChunk entities (again only when the track changed since)."""
-        state, geom = self.state, self.document.geometry
-        if state.world is None or state.world.geom is not geom:
-            state.world = World(geom, chunks=entity_chunks())
-        elif state.world_stale:
-            state.world.rebuild(entity_chunks())
-        state.world_stale = False
-        return state.world
+        return physics_world(self.state, self.document.geometry)
 
     def request_start(self) -> None:
         """Entering the race: it starts in this frame's race step, after the regeneration

@@ -25,7 +25,7 @@ from gforce.state import Mode
 from gforce.track.model import TrackError
 
 from .camera import interpolated_pose
-from .race import Banner, RaceState, entity_chunks, mark_gates, race_hud
+from .race import Banner, RaceState, mark_gates, physics_world, race_hud
 
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0)
 SEEK_SECONDS, FINE_SEEK_SECONDS = 5.0, 1.0  # Left/Right; with Shift
@@ -104,7 +104,8 @@ class ReplaySystem(esper.Processor):
             self.document.status.show("no run to replay yet: race this track first")
             return
         try:
-            self.playback = Playback(replay, self.document.geometry, self._world())
+            geom = self.document.geometry  # the race's world: no second collision index
+            self.playback = Playback(replay, geom, physics_world(self.race_state, geom))
         except TrackError as err:
             self.document.status.show(f"cannot replay this track: {err}", 8.0)
             return
@@ -127,16 +128,6 @@ class ReplaySystem(esper.Processor):
             orbit = self.view.orbit
             orbit.target, orbit.yaw, orbit.pitch, orbit.distance = self._orbit_saved
             self._orbit_saved = None
-
-    def _world(self):
-        """The race's physics world when it is the current geometry's (no second index)."""
-        world = self.race_state.world
-        if world is not None and world.geom is self.document.geometry and \
-                not self.race_state.world_stale:  # fmt: skip
-            return world
-        from gforce.physics.world import World
-
-        return World(self.document.geometry, chunks=entity_chunks() or None)
 
     # --- each frame ---------------------------------------------------------------------------
     def process(self) -> None:
