@@ -20,6 +20,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import esper
 
@@ -29,6 +30,14 @@ from .events import EventBus
 from .intents import InputState
 from .state import Clock, HudFrame, Intents, Mode, Settings, Stats, Status, Ui, View
 from .track.model import TrackError
+
+if TYPE_CHECKING:  # types only: these load when the world is built
+    from .audio.mixer import AudioBackend
+    from .editor.tool import EditorTool
+    from .replay import RunRecorder
+    from .systems.ghost import GhostView
+    from .systems.menu import MenuState
+    from .systems.race import RaceState
 
 WORLD_NAME = "gforce"
 
@@ -48,13 +57,13 @@ class Resources:
     stats: Stats = field(default_factory=Stats)
     settings: Settings = field(default_factory=Settings)
     hud: HudFrame = field(default_factory=HudFrame)
-    race: object = None  # gforce.systems.race.RaceState
-    audio: object = None  # gforce.audio.mixer.AudioBackend (None: silent, as in tests)
+    race: RaceState | None = None
+    audio: AudioBackend | None = None  # None: silent, as in tests
     settings_file: Path | None = None  # where changed settings are saved (None: never)
-    tool: object = None  # gforce.editor.tool.EditorTool
-    menu: object = None  # gforce.systems.menu.MenuState: the menu's screens and the results
-    recorder: object = None  # gforce.replay.RunRecorder: the run being raced, for replays
-    ghost: object = None  # gforce.systems.ghost.GhostView: the ghost car (renderer, minimap)
+    tool: EditorTool | None = None
+    menu: MenuState | None = None  # the menu's screens and the results
+    recorder: RunRecorder | None = None  # the run being raced, for replays
+    ghost: GhostView | None = None  # the ghost car (renderer, minimap)
 
 
 def make_resources(document: TrackDocument, mode: Mode, size=(1280, 720),

@@ -18,7 +18,12 @@ import enum
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # types only: state.py loads no renderer or system code
+    from .gfx.camera import Camera, ChaseCamera, OrbitCamera
+    from .gfx.scene import Hud
+    from .systems.ui import Dialog
 
 
 class Mode(enum.Enum):
@@ -43,9 +48,9 @@ class Intents(list):
 @dataclass
 class View:
     size: tuple[int, int] = (1280, 720)
-    camera: Any = None  # the gfx Camera used this frame (picking reads it)
-    orbit: Any = None  # gforce.gfx.camera.OrbitCamera: the editor's view
-    chase: Any = None  # gforce.gfx.camera.ChaseCamera: behind the car
+    camera: Camera | None = None  # the camera used this frame (picking reads it)
+    orbit: OrbitCamera | None = None  # the editor's view
+    chase: ChaseCamera | None = None  # behind the car
 
 
 @dataclass
@@ -67,7 +72,7 @@ class Ui:
 
     def __init__(self, mode: Mode):
         self.mode = mode
-        self.dialog: Any = None  # the open gforce.systems.ui.Dialog, or None
+        self.dialog: Dialog | None = None  # the open dialog
         self.paused = False
         self.show_help = False
         self.quit = False
@@ -154,4 +159,4 @@ class HudFrame:
     """What the HUD shows this frame (gforce.gfx.scene.Hud): written by the HUD system, drawn
     by the render system."""
 
-    hud: Any = None
+    hud: Hud | None = None
