@@ -55,7 +55,8 @@ class TrackRenderer:
         self.pillars = GpuMesh(np.zeros(0, dtype=VERTEX), np.zeros((0, 3), np.uint32))
         self.length = 0.0
         self.stats = {"chunks": 0, "visible": 0, "draws": 0, "triangles": 0}
-        self._chunks_of(None)
+        self._geom = None  # the geometry last uploaded
+        self._table: ChunkTable | None = None
 
     # --- uploads ------------------------------------------------------------------------------
     def update(self, geom, changed: Iterable[int] | None = None) -> int:
@@ -86,7 +87,7 @@ class TrackRenderer:
         for seg, g in zip(self.segments, geom.segments, strict=True):
             seg.s_start = float(g.s_start)
         self.length = float(geom.length)
-        self._chunks_of(geom)
+        self._geom, self._table = geom, None
         return uploads
 
     def update_pillars(self, centerline, ground_y: float) -> None:
@@ -114,22 +115,12 @@ class TrackRenderer:
         seg.tail_start = last.tri_start + last.tri_count
         seg.tail_count = len(g.mesh.indices) - seg.tail_start
 
-    def _chunks_of(self, geom) -> None:
-        chunks = geom.chunks() if geom is not None else []
-        self._center = np.array([c.center for c in chunks], dtype=np.float64).reshape(-1, 3)
-        self._radius = np.array([c.radius for c in chunks], dtype=np.float64)
-        self._seg = np.array([c.segment for c in chunks], dtype=np.int64)
-        self._tri0 = np.array([c.tri_start for c in chunks], dtype=np.int64)
-        self._tri1 = self._tri0 + np.array([c.tri_count for c in chunks], dtype=np.int64)
-        self._table: ChunkTable | None = None
-        self.stats["chunks"] = len(chunks)
-
     # --- drawing ------------------------------------------------------------------------------
     def own_table(self) -> ChunkTable:
         """Every chunk of the track last uploaded (for callers without chunk entities)."""
         if self._table is None:
-            self._table = ChunkTable(self._center, self._radius, self._seg, self._tri0,
-                                     self._tri1, self.segments)  # fmt: skip
+            chunks = self._geom.chunks() if self._geom is not None else []
+            self._table = ChunkTable.build(chunks, [c.segment for c in chunks], self.segments)
         return self._table
 
     def visible_runs(self, planes, eye, far: float,
