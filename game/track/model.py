@@ -20,6 +20,15 @@ MAX_COORD = 100_000.0
 # Degrees: 2,777 full turns. Beyond this the roll angle loses the precision a frame needs.
 MAX_ROLL = 1_000_000.0
 G1_TOLERANCE_DEG = 0.5
+# Version 2: cross-sections and surfaces.
+MAX_CURL = 360.0  # degrees: a closed tube
+MAX_WALL = 5.0  # metres
+DEFAULT_WALLS = (1.0, 1.0)  # (left, right): the version-1 wall height
+SURFACES = ("asphalt", "concrete", "dirt", "ice", "boost")
+DEFAULT_SURFACE = "asphalt"
+# Columns of Track.segment_controls: position, roll, width, then the cross-section.
+COL_ROLL, COL_WIDTH, COL_CURL, COL_WALL_L, COL_WALL_R = 3, 4, 5, 6, 7
+CONTROL_COLUMNS = 8
 
 
 class TrackError(ValueError):
@@ -32,9 +41,17 @@ class TrackPoint:
     roll: float = 0.0  # degrees, within ±MAX_ROLL (360 = a full corkscrew turn)
     width: float = 12.0  # metres between the walls
     extra: dict = field(default_factory=dict)  # unknown keys from the file, kept on save
+    curl: float = 0.0  # degrees, 0 (flat road) to 360 (a closed tube)
+    walls: tuple[float, float] = DEFAULT_WALLS  # (left, right) heights, metres, 0 to 5
 
     def copy(self) -> TrackPoint:
-        return TrackPoint(tuple(self.pos), self.roll, self.width, copy.deepcopy(self.extra))
+        return TrackPoint(tuple(self.pos), self.roll, self.width, copy.deepcopy(self.extra),
+                          self.curl, tuple(self.walls))  # fmt: skip
+
+    @property
+    def is_version1(self) -> bool:
+        """True when the point uses no version-2 field (curl, walls)."""
+        return self.curl == 0.0 and tuple(self.walls) == DEFAULT_WALLS
 
 
 @dataclass
@@ -45,6 +62,9 @@ class Track:
     name: str = "Untitled"
     checkpoints: list[int] = field(default_factory=list)
     extra: dict = field(default_factory=dict)  # unknown top-level keys, kept on save
+    # One surface name per segment, parallel to `segments`; may be shorter (the rest are
+    # asphalt), so code that builds segments need not know about surfaces: read surface(k).
+    surfaces: list[str] = field(default_factory=list)
 
     def copy(self) -> Track:
         return Track(
@@ -54,7 +74,16 @@ class Track:
             self.name,
             list(self.checkpoints),
             copy.deepcopy(self.extra),
+            list(self.surfaces),
         )
+
+    def surface(self, k: int) -> str:
+        """The surface of segment k."""
+        return self.surfaces[k] if k < len(self.surfaces) else DEFAULT_SURFACE
+
+    def surface_list(self) -> list[str]:
+        """One surface name per segment."""
+        return [self.surface(k) for k in range(len(self.segments))]
 
     # --- numpy views used by the generator -------------------------------------------------
     def control_array(self) -> np.ndarray:
@@ -67,14 +96,18 @@ class Track:
         return arr
 
     def segment_controls(self, k: int) -> np.ndarray:
-        """(order, 5) control values of segment k, in curve order."""
+        """(order, 8) control values of segment k, in curve order: x, y, z, roll, width, curl,
+        left and right wall height (the COL_* constants). The Bezier weights interpolate all
+        of them alike."""
         seg = self.segments[k]
-        arr = np.empty((len(seg), 5))
+        arr = np.empty((len(seg), CONTROL_COLUMNS))
         for j, i in enumerate(seg):
             p = self.points[i]
             arr[j, :3] = p.pos
             arr[j, 3] = p.roll
             arr[j, 4] = p.width
+            arr[j, 5] = p.curl
+            arr[j, 6:8] = p.walls
         return arr
 
     # --- topology helpers -------------------------------------------------------------------
@@ -97,12 +130,22 @@ class Track:
             and self.segments == other.segments
             and self.checkpoints == other.checkpoints
             and self.extra == other.extra
+            and self.surface_list() == other.surface_list()
             and len(self.points) == len(other.points)
             and all(
                 tuple(a.pos) == tuple(b.pos)
                 and a.roll == b.roll
                 and a.width == b.width
                 and a.extra == b.extra
+                and a.curl == b.curl
+                and tuple(a.walls) == tuple(b.walls)
                 for a, b in zip(self.points, other.points, strict=True)
             )
         )
+
+
+def uses_version2(track: Track) -> bool:
+    """True when the track uses a version-2 field: a curl, non-default walls or a surface."""
+    return any(s != DEFAULT_SURFACE for s in track.surfaces) or not all(
+        p.is_version1 for p in track.points
+    )
