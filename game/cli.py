@@ -51,7 +51,7 @@ def _window_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--screenshot", metavar="FILE", help="save the last frame as PNG")
 
 
-COMMANDS = ("play", "edit", "check", "export", "drive", "replay", "install-desktop")
+COMMANDS = ("play", "edit", "check", "export", "drive", "apply", "replay", "install-desktop")
 TOP_LEVEL_FLAGS = ("-h", "--help", "--version")
 
 
@@ -88,6 +88,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trace", metavar="FILE", help="write every physics step as CSV")
     p.add_argument("--ghost", metavar="FILE",
                    help="drive a ghost's lap again instead (it must belong to TRACK)")
+    p = sub.add_parser("apply", help="run a script of editor commands on a track headless")
+    p.add_argument("track", metavar="TRACK", help="a track file, or `new` for the new track")
+    p.add_argument("script", metavar="SCRIPT", help="one JSON command per line")
+    p.add_argument("-o", "--output", required=True, metavar="OUT")
     p = sub.add_parser("replay", help="watch a saved replay in the window")
     p.add_argument("file", metavar="FILE", help="a .replay file (it carries its track)")
     p.add_argument("--size", type=_size, metavar="WxH")
@@ -183,6 +187,17 @@ def cmd_export(track_path: str, out: str) -> int:
     return 0
 
 
+def cmd_apply(track: str, script: str, out: str) -> int:
+    from .editor.script import ScriptError, apply_script
+
+    try:
+        apply_script(track, script, out)
+    except ScriptError as err:
+        say(str(err), sys.stderr)
+        return 1
+    return 0
+
+
 def cmd_window(args: argparse.Namespace, mode: str) -> int:
     """mode "menu": a plain `gforce` (no command, no track) opens the main menu over the
     track raced last; "play" and "edit" go straight into the race or the editor."""
@@ -229,6 +244,8 @@ def main(argv: list[str] | None = None) -> int:
                 return run_ghost(args.track, args.ghost, json_out=args.json)
             return run_drive(args.track, laps=args.laps, boost=args.boost, json_out=args.json,
                              trace_path=args.trace)  # fmt: skip
+        if args.command == "apply":
+            return cmd_apply(args.track, args.script, args.output)
         if args.command == "replay":
             from .app import run_app
 
