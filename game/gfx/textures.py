@@ -1,6 +1,7 @@
-"""Textures made with numpy at start-up: asphalt with markings and curbs, concrete, the
-start/finish checker and grass. Images are (H, W, 4) uint8 with x across a face (u) and
-y along the track (v); every image tiles seamlessly in both directions."""
+"""Textures made with numpy at start-up: the road surfaces (asphalt with markings and curbs,
+concrete slabs, dirt, ice, boost pads with chevrons), concrete walls, the start/finish checker
+and grass. Images are (H, W, 4) uint8 with x across a face (u) and y along the track (v, the
+driving direction); every image tiles seamlessly in both directions."""
 
 from __future__ import annotations
 
@@ -100,6 +101,98 @@ def concrete_image(size: int = SIZE, seed: int = 2) -> np.ndarray:
     shade = shade * (0.8 + 0.2 * np.clip(edge / 0.12, 0, 1))  # darker towards face edges
     rgb = shade[..., None] * np.array([1.0, 0.99, 0.96])
     return _rgba(rgb)
+
+
+def _road_grid(size: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """u across the road (0..1) and v along it (metres, one ROAD_PERIOD), per texel; one
+    texel's width in u."""
+    u = (np.arange(size) + 0.5) / size
+    v = (np.arange(size) + 0.5) / size * ROAD_PERIOD
+    uu, vv = np.meshgrid(u, v)
+    return uu, vv, 1.0 / size
+
+
+def _edge_lines(uu: np.ndarray, px: float) -> np.ndarray:
+    """The solid white edge lines of a paved road (where asphalt has them), as paint cover."""
+    return np.clip(_box(uu, 0.07, 0.085, px) + _box(uu, 0.915, 0.93, px), 0, 1)[..., None]
+
+
+def concrete_road_image(size: int = SIZE, seed: int = 4) -> np.ndarray:
+    """Pale concrete slabs: a joint across the road every 4 m and one down the middle,
+    brushed grooves across, and the edge lines; no curbs."""
+    rng = np.random.default_rng(seed)
+    uu, vv, px = _road_grid(size)
+    grain = fractal_noise(rng, size, 8, 5)
+    brush = rng.random(size)[:, None]  # one groove per texel row, across the road
+    shade = 0.56 + 0.08 * (grain - 0.5) + 0.03 * (brush - 0.5)
+    joint = _box(np.mod(vv, 4.0), 1.98, 2.02, ROAD_PERIOD * px) + _box(uu, 0.497, 0.503, px)
+    shade = shade * (1 - 0.35 * np.clip(joint, 0, 1))
+    edge = np.minimum(uu, 1 - uu)
+    shade = shade * (0.85 + 0.15 * np.clip(edge / 0.05, 0, 1))  # weathered towards the edges
+    rgb = shade[..., None] * np.array([1.0, 0.98, 0.94])
+    lines = _edge_lines(uu, px)
+    return _rgba(rgb * (1 - lines) + np.array([0.95, 0.95, 0.92]) * lines)
+
+
+def dirt_image(size: int = SIZE, seed: int = 5) -> np.ndarray:
+    """Packed brown earth with pebbles, blotches and two darker ruts where the wheels run."""
+    rng = np.random.default_rng(seed)
+    uu, _, _ = _road_grid(size)
+    grain = fractal_noise(rng, size, 8, 5)
+    blotch = fractal_noise(rng, size, 3, 3)
+    speck = rng.random((size, size))
+    shade = 0.82 + 0.35 * (grain - 0.5) + 0.3 * (blotch - 0.5)
+    ruts = np.exp(-(((uu - 0.33) / 0.07) ** 2)) + np.exp(-(((uu - 0.67) / 0.07) ** 2))
+    shade = shade * (1 - 0.18 * ruts)
+    rgb = shade[..., None] * np.array([0.50, 0.36, 0.23])
+    pebble = (speck > 0.965)[..., None]
+    rgb = np.where(pebble, np.array([0.66, 0.58, 0.48]) * (0.8 + 0.4 * grain)[..., None], rgb)
+    return _rgba(rgb * np.where(speck < 0.03, 0.7, 1.0)[..., None])
+
+
+def ice_image(size: int = SIZE, seed: int = 6) -> np.ndarray:
+    """Pale blue ice with a network of cracks, glossy streaks along the track and snow
+    banked at the edges."""
+    rng = np.random.default_rng(seed)
+    uu, _, px = _road_grid(size)
+    cloud = fractal_noise(rng, size, 4, 5)
+    streak = value_noise(rng, size, 64)[:1]  # varies across the road only: polished lanes
+    shade = 0.9 + 0.12 * (cloud - 0.5) + 0.08 * (streak - 0.5)
+    rgb = shade[..., None] * np.array([0.80, 0.90, 0.98])
+    crack = np.zeros((size, size))
+    for cells in (6, 11):  # iso-lines of two noise fields: a web of fine cracks
+        n = value_noise(rng, size, cells)
+        crack = np.maximum(crack, np.clip(1.0 - np.abs(n - 0.5) / 0.012, 0, 1))
+    rgb = rgb * (1 - 0.35 * crack[..., None] * np.array([1.0, 0.75, 0.45]))
+    snow = np.clip(_box(uu, -1.0, 0.05, px) + _box(uu, 0.95, 2.0, px), 0, 1)[..., None]
+    return _rgba(rgb * (1 - snow) + np.array([0.97, 0.98, 1.0]) * snow)
+
+
+def boost_image(size: int = SIZE, seed: int = 7) -> np.ndarray:
+    """A boost pad: amber chevrons pointing the way to drive (towards +v) on a dark pad, with
+    yellow and black hazard stripes along both edges."""
+    rng = np.random.default_rng(seed)
+    uu, vv, px = _road_grid(size)
+    grain = fractal_noise(rng, size, 8, 4)
+    rgb = (0.16 + 0.05 * (grain - 0.5))[..., None] * np.array([0.8, 0.85, 1.1])
+    soft = ROAD_PERIOD * px
+    # The arms trail 1.5 m behind the tip at the road's middle: 4 chevrons per texture repeat.
+    phase = np.mod(vv + 3.0 * np.abs(uu - 0.5), 3.0)
+    chevron = (_box(phase, 0.4, 1.4, soft) * _box(uu, 0.12, 0.88, px))[..., None]
+    amber = np.array([1.0, 0.72, 0.08]) * (0.85 + 0.3 * (grain - 0.5))[..., None]
+    rgb = rgb * (1 - chevron) + amber * chevron
+    edge = np.clip(_box(uu, -1.0, 0.06, px) + _box(uu, 0.94, 2.0, px), 0, 1)[..., None]
+    hazard = _box(np.mod(vv + 8.0 * uu, 1.0), 0.25, 0.75, soft)[..., None]
+    stripes = np.array([0.95, 0.8, 0.1]) * hazard + np.array([0.05, 0.05, 0.05]) * (1 - hazard)
+    return _rgba(rgb * (1 - edge) + stripes * edge)
+
+
+SURFACE_IMAGES = {"concrete": concrete_road_image, "dirt": dirt_image, "ice": ice_image,
+                  "boost": boost_image}  # fmt: skip
+# The texture layer of each road surface (gforce.track.model.SURFACES): asphalt is LAYER_ROAD,
+# the others follow the checker, so a version-1 track samples exactly the layers it always did.
+SURFACE_LAYERS = {"asphalt": LAYER_ROAD} | {name: LAYER_CHECKER + 1 + i
+                                            for i, name in enumerate(SURFACE_IMAGES)}  # fmt: skip
 
 
 def checker_image(size: int = SIZE, cols: int = 16, rows: int = 4) -> np.ndarray:
@@ -203,7 +296,8 @@ def cached_image(name: str, make) -> np.ndarray:
 
 
 class Textures:
-    """The track's texture array (road, concrete, checker) and the grass, on the GPU.
+    """The track's texture array (asphalt, concrete walls, checker, then the other road
+    surfaces at SURFACE_LAYERS) and the grass, on the GPU.
 
     On a GPU: trilinear and anisotropic filtering. On a software renderer anisotropic
     filtering alone costs more than the frame budget and trilinear about half again as much
@@ -215,6 +309,7 @@ class Textures:
         tri = not software
         layers = [cached_image("road", road_image), cached_image("concrete", concrete_image),
                   checker_image()]  # fmt: skip
+        layers += [cached_image(f"road_{name}", make) for name, make in SURFACE_IMAGES.items()]
         self.track = texture_array(layers, aniso, tri)
         self.grass = texture_2d(cached_image("grass", grass_image), aniso, trilinear=tri)
         self.white = texture_2d(np.full((1, 1, 4), 255, np.uint8), mipmaps=False)

@@ -4,6 +4,12 @@ An edit re-uploads only the segments it changed. Each frame the chunks' bounding
 tested against the view frustum and the haze distance in one numpy expression; visible chunks
 that follow each other in a segment's index buffer become one draw call, and the calls go
 front to back so the depth test rejects hidden pixels before they are shaded.
+
+Each segment's road shows its surface (Track.surface(k)) as a layer of the texture array; a
+change of surface between neighbouring segments blends over a metre either side of their
+joint, in the fragment shader, from three layers per draw (the segment's and its neighbours').
+Surfaces are read from the track every frame, so a surface edit (which re-meshes nothing)
+shows at once; a version-1 track (all asphalt) samples exactly what it always did.
 """
 
 from __future__ import annotations
@@ -19,7 +25,7 @@ from .chunk_table import ChunkTable
 from .gl import GL
 from .shaders import Program
 from .supports import pillar_mesh, pillar_sites
-from .textures import CHECKER_LENGTH
+from .textures import CHECKER_LENGTH, LAYER_ROAD, SURFACE_LAYERS
 
 VERTEX = np.dtype([("pos", np.float32, 3), ("normal", np.float32, 3), ("uv", np.float32, 2),
                    ("material", np.float32)])  # fmt: skip
@@ -45,6 +51,20 @@ class SegmentGpu:
     tail_count: int
     uploads: int = 1
     mesh: object = None  # the geometry's mesh now in the buffers (kept: identity is the key)
+    length: float = 0.0  # metres of centre line
+    surfaces: tuple[float, float, float] = (0.0, 0.0, 0.0)  # road layers: own, previous, next
+
+
+def surface_layers(track, n: int) -> list[tuple[float, float, float]]:
+    """Per segment, the texture layers of its road surface and of the segments before and
+    after it (its own where it has no neighbour: the ends of an open track)."""
+    own = [float(SURFACE_LAYERS.get(track.surface(k), LAYER_ROAD)) for k in range(n)]
+    out = []
+    for k in range(n):
+        prev = own[k - 1] if k > 0 or track.closed else own[k]
+        after = own[k + 1] if k + 1 < n else own[0] if track.closed else own[k]
+        out.append((own[k], prev, after))
+    return out
 
 
 class TrackRenderer:
@@ -57,6 +77,7 @@ class TrackRenderer:
         self.stats = {"chunks": 0, "visible": 0, "draws": 0, "triangles": 0}
         self._geom = None  # the geometry last uploaded
         self._table: ChunkTable | None = None
+        self._surfaces_key = None  # the track's surfaces the segments' layers were set from
 
     # --- uploads ------------------------------------------------------------------------------
     def update(self, geom, changed: Iterable[int] | None = None) -> int:
@@ -86,8 +107,10 @@ class TrackRenderer:
                     uploads += 1
         for seg, g in zip(self.segments, geom.segments, strict=True):
             seg.s_start = float(g.s_start)
+            seg.length = float(g.samples.length)
         self.length = float(geom.length)
         self._geom, self._table = geom, None
+        self._surfaces_key = None
         return uploads
 
     def update_pillars(self, centerline, ground_y: float) -> None:
@@ -114,6 +137,19 @@ class TrackRenderer:
         last = g.chunks[-1]
         seg.tail_start = last.tri_start + last.tri_count
         seg.tail_count = len(g.mesh.indices) - seg.tail_start
+
+    def _follow_surfaces(self) -> None:
+        """The segments' surface layers, again when the track's surfaces changed."""
+        track = self._geom.track if self._geom is not None else None
+        if track is None:
+            return
+        key = (tuple(track.surfaces), track.closed)
+        if key == self._surfaces_key:
+            return
+        for seg, layers in zip(self.segments, surface_layers(track, len(self.segments)),
+                               strict=True):  # fmt: skip
+            seg.surfaces = layers
+        self._surfaces_key = key
 
     # --- drawing ------------------------------------------------------------------------------
     def own_table(self) -> ChunkTable:
@@ -150,6 +186,7 @@ class TrackRenderer:
         """Draw the visible chunks of `table`, nearest runs first, from their segments' GPU
         buffers (table.buffers), then the pillars."""
         self.stats["chunks"] = len(table)
+        self._follow_surfaces()
         runs = self.visible_runs(planes, eye, far, table)
         p = self.program.use()
         GL.glActiveTexture(GL.GL_TEXTURE0)
@@ -164,6 +201,8 @@ class TrackRenderer:
             seg = table.buffers[k]
             seg.gpu.bind()
             p.set_float("u_s_start", seg.s_start)
+            p.set_float("u_seg_length", seg.length)
+            p.set_vec3("u_surfaces", seg.surfaces)
             seg.gpu.draw(first=t0 * 3, count=(t1 - t0) * 3)
             triangles += t1 - t0
             if seg.tail_count and k not in tails:
@@ -172,6 +211,7 @@ class TrackRenderer:
         if self.pillars.index_count:
             self.pillars.bind()
             p.set_float("u_s_start", 0.0)
+            p.set_vec3("u_surfaces", (LAYER_ROAD,) * 3)
             self.pillars.draw()
         self.stats["draws"] = len(runs) + len(tails) + 1
         self.stats["triangles"] = triangles + self.pillars.index_count // 3
