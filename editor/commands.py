@@ -31,12 +31,16 @@ from gforce.editor.continuity import (
     unit,
 )
 from gforce.track.model import (
+    DEFAULT_SURFACE,
     G1_TOLERANCE_DEG,
     MAX_COORD,
+    MAX_CURL,
     MAX_ORDER,
+    MAX_WALL,
     MAX_WIDTH,
     MIN_ORDER,
     MIN_WIDTH,
+    SURFACES,
     Track,
     TrackError,
     TrackPoint,
@@ -74,6 +78,8 @@ def _plainly_valid(track: Track, changed: set[int]) -> bool:
         if not all(type(c) is float and -MAX_COORD <= c <= MAX_COORD for c in p.pos):
             return False
         if not (math.isfinite(p.roll) and MIN_WIDTH <= p.width <= MAX_WIDTH):
+            return False
+        if not (0.0 <= p.curl <= MAX_CURL and all(0.0 <= h <= MAX_WALL for h in p.walls)):
             return False
     segs, n = track.segments, len(track.segments)
     touched = [k for k, seg in enumerate(segs) if not changed.isdisjoint(seg)]
@@ -251,6 +257,81 @@ class SetRoll(PointValues):
         super().__init__(changes, merge_id, refusal)
 
 
+class SetCurl(PointValues):
+    """How far the road bends up into a half-pipe (180) or a tube (360), in degrees."""
+
+    attr = "curl"
+    text = "Curl"
+
+    def __init__(self, track: Track, index: int, curl: float, merge_id: object = None) -> None:
+        refusal = _bad_index(track, index)
+        if refusal is None and not (math.isfinite(curl) and 0.0 <= curl <= MAX_CURL):
+            refusal = f"the curl must be 0 to {MAX_CURL:g} degrees, not {curl:g}"
+        changes = {} if refusal else {index: (track.points[index].curl, float(curl))}
+        super().__init__(changes, merge_id, refusal)
+
+
+class SetWalls(PointValues):
+    """The heights of the left and right walls, metres (0: an open edge)."""
+
+    attr = "walls"
+    text = "Walls"
+
+    def __init__(
+        self, track: Track, index: int, walls: Sequence[float], merge_id: object = None
+    ) -> None:
+        refusal = _bad_index(track, index)
+        if refusal is None and (
+            len(walls) != 2 or not all(math.isfinite(h) and 0.0 <= h <= MAX_WALL for h in walls)
+        ):
+            refusal = f"wall heights must be 0 to {MAX_WALL:g} m, not {list(walls)}"
+        new = (float(walls[0]), float(walls[1])) if not refusal else None
+        changes = {} if refusal else {index: (tuple(track.points[index].walls), new)}
+        super().__init__(changes, merge_id, refusal)
+
+
+class SetSurface(Command):
+    """The surface of one segment (asphalt, concrete, dirt, ice, boost)."""
+
+    text = "Surface"
+
+    def __init__(self, track: Track, segment: int, surface: str) -> None:
+        self.segment = segment
+        self._refusal = None
+        if not (isinstance(segment, int) and 0 <= segment < len(track.segments)):
+            self._refusal = f"segment {segment} does not exist"
+        elif surface not in SURFACES:
+            self._refusal = f"unknown surface {surface!r} (one of {', '.join(SURFACES)})"
+        self.old = track.surface(segment) if self._refusal is None else None
+        self.new = surface
+
+    def do(self, track: Track) -> None:
+        _refuse_if(self._refusal)
+        _put_surface(track, self.segment, self.new)
+
+    def undo(self, track: Track) -> None:
+        _put_surface(track, self.segment, self.old)
+
+    def dirty(self, track: Track) -> set[int]:
+        return {self.segment}
+
+    @property
+    def obsolete(self) -> bool:
+        return self.old == self.new
+
+
+def _put_surface(track: Track, k: int, name: str) -> None:
+    _pad_surfaces(track)
+    track.surfaces[k] = name
+
+
+def _pad_surfaces(track: Track) -> None:
+    """Makes the surface list as long as the segment list (it may be shorter: asphalt)."""
+    missing = len(track.segments) - len(track.surfaces)
+    if missing > 0:
+        track.surfaces.extend([DEFAULT_SURFACE] * missing)
+
+
 class SetWidth(PointValues):
     attr = "width"
     text = "Width"
@@ -289,11 +370,19 @@ def _rotate(track: Track, r: int) -> None:
         _renumber(track, lambda i: (i + r) % n)
 
 
-def _put_segment(track: Track, k: int, old: list[int] | None, new: list[int] | None) -> None:
+def _put_segment(
+    track: Track, k: int, old: list[int] | None, new: list[int] | None, surface: str
+) -> None:
+    """A segment added (old None), removed (new None) or changed; `surface` is the surface of
+    the segment added or removed: surfaces stay parallel to segments."""
     if old is None:
+        _pad_surfaces(track)
         track.segments.insert(k, list(new))
+        track.surfaces.insert(k, surface)
     elif new is None:
+        _pad_surfaces(track)
         track.segments.pop(k)
+        track.surfaces.pop(k)
     else:
         track.segments[k] = list(new)
 
@@ -317,10 +406,13 @@ def _run(track: Track, op: tuple, forward: bool) -> None:
         else:
             _pop_point(track, q)
     elif kind == "segment":
-        _, k, old, new = op
+        _, k, old, new, surface = op
         if not forward:
             old, new = new, old
-        _put_segment(track, k, old, new)
+        _put_segment(track, k, old, new, surface)
+    elif kind == "surface":
+        _, k, old, new = op
+        _put_surface(track, k, new if forward else old)
     elif kind == "checkpoint":
         _, c, i, added = op
         _put_checkpoint(track, c, i, added == forward)
@@ -359,13 +451,19 @@ class _Log:
         self._record(track, ("point", q, track.points[q].copy(), False))
 
     def set_segment(self, track: Track, k: int, seg: list[int]) -> None:
-        self._record(track, ("segment", k, list(track.segments[k]), list(seg)))
+        self._record(track, ("segment", k, list(track.segments[k]), list(seg), None))
 
-    def add_segment(self, track: Track, k: int, seg: list[int]) -> None:
-        self._record(track, ("segment", k, None, list(seg)))
+    def add_segment(self, track: Track, k: int, seg: list[int], surface: str | None = None) -> None:
+        """A new segment k; its surface by default continues the segment before it."""
+        if surface is None:
+            surface = track.surface(k - 1) if k > 0 else DEFAULT_SURFACE
+        self._record(track, ("segment", k, None, list(seg), surface))
 
     def remove_segment(self, track: Track, k: int) -> None:
-        self._record(track, ("segment", k, list(track.segments[k]), None))
+        self._record(track, ("segment", k, list(track.segments[k]), None, track.surface(k)))
+
+    def set_surface(self, track: Track, k: int, surface: str) -> None:
+        self._record(track, ("surface", k, track.surface(k), surface))
 
     def add_checkpoint(self, track: Track, c: int, i: int) -> None:
         self._record(track, ("checkpoint", c, i, True))
@@ -431,8 +529,9 @@ def _segment_values(track: Track) -> tuple[bool, list[tuple]]:
     """What the geometry of each segment is made from: its points' values, in curve order
     (indices renumbered by an insert or a delete do not matter)."""
     pts = track.points
-    values = [(p.pos, p.roll, p.width) for p in pts]
-    return track.closed, [tuple(values[i] for i in seg) for seg in track.segments]
+    values = [(p.pos, p.roll, p.width, p.curl, tuple(p.walls)) for p in pts]
+    return track.closed, [(track.surface(k), *(values[i] for i in seg))
+                          for k, seg in enumerate(track.segments)]  # fmt: skip
 
 
 def _changed_segments(before: tuple[bool, list], after: tuple[bool, list]) -> set[int] | None:
@@ -457,6 +556,10 @@ def _direction_out(track: Track, seg: list[int]) -> np.ndarray:
 
 def _lerp(a: float, b: float, t: float) -> float:
     return a + (b - a) * t
+
+
+def _mix_walls(a: Sequence[float], b: Sequence[float], t: float) -> tuple[float, float]:
+    return (_lerp(a[0], b[0], t), _lerp(a[1], b[1], t))
 
 
 def _drop_stray_checkpoints(track: Track, log: _Log) -> None:
@@ -508,6 +611,8 @@ class InsertPoint(_Structural):
             _as_pos([(x + y) / 2 for x, y in zip(a.pos, b.pos, strict=True)]),
             (a.roll + b.roll) / 2,
             (a.width + b.width) / 2,
+            curl=(a.curl + b.curl) / 2,
+            walls=_mix_walls(a.walls, b.walls, 0.5),
         )
         q = self.after + 1
         log.add_point(track, q, mid)
@@ -561,7 +666,8 @@ class AppendSegment(_Structural):
             ctrl = [h1 + (target - h1) * (m - 1) / (self.order - 2) for m in steps]
         n = len(track.points)
         for m, p in enumerate(ctrl):
-            log.add_point(track, n + m, TrackPoint(_as_pos(p), end.roll, end.width))
+            log.add_point(track, n + m, TrackPoint(_as_pos(p), end.roll, end.width,
+                                                   curl=end.curl, walls=tuple(end.walls)))
         log.add_segment(track, len(track.segments), [last_seg[-1], *range(n, n + len(ctrl))])
         self.new_index = n + len(ctrl) - 1
 
@@ -709,7 +815,8 @@ class ToggleClosed(_Structural):
         for m, p in enumerate(handles):
             t = (m + 1) / 3.0
             point = TrackPoint(
-                _as_pos(p), _lerp(last.roll, first.roll, t), _lerp(last.width, first.width, t)
+                _as_pos(p), _lerp(last.roll, first.roll, t), _lerp(last.width, first.width, t),
+                curl=_lerp(last.curl, first.curl, t), walls=_mix_walls(last.walls, first.walls, t),
             )
             log.add_point(track, n + m, point)
         log.add_segment(track, len(segs), [segs[-1][-1], n, n + 1, segs[0][0]])

@@ -102,11 +102,14 @@ def test_spec_example_layout_loads():
         ('{"format": "obj"}', 'format: must be "gforce-track", got "obj"'),
         ('{"format": 1}', 'format: must be "gforce-track", got 1'),
         ('{"format": "gforce-track"}', "version: required key missing"),
-        ('{"format": "gforce-track", "version": 2}', "version 2 is newer than this GForce"),
-        ('{"format": "gforce-track", "version": 0}', "version: must be 1, got 0"),
-        ('{"format": "gforce-track", "version": "1"}', 'version: must be the integer 1, got "1"'),
-        ('{"format": "gforce-track", "version": true}', "version: must be the integer 1, got true"),
-        ('{"format": "gforce-track", "version": 1.0}', "version: must be the integer 1, got 1"),
+        ('{"format": "gforce-track", "version": 3}', "version 3 is newer than this GForce"),
+        ('{"format": "gforce-track", "version": 0}', "version: must be 1 or 2, got 0"),
+        ('{"format": "gforce-track", "version": "1"}',
+         'version: must be the integer 1 or 2, got "1"'),
+        ('{"format": "gforce-track", "version": true}',
+         "version: must be the integer 1 or 2, got true"),
+        ('{"format": "gforce-track", "version": 1.0}',
+         "version: must be the integer 1 or 2, got 1"),
     ],
 )
 def test_header(text, expected):
@@ -114,8 +117,8 @@ def test_header(text, expected):
 
 
 def test_newer_version_message():
-    msg = refused('{"format": "gforce-track", "version": 2, "whatever": []}')
-    assert msg == "version 2 is newer than this GForce understands (1)"
+    msg = refused('{"format": "gforce-track", "version": 3, "whatever": []}')
+    assert msg == "version 3 is newer than this GForce understands (2)"
 
 
 @pytest.mark.parametrize("key", ["name", "closed", "points", "segments", "checkpoints"])

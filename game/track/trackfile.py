@@ -1,4 +1,6 @@
-"""The track file format `gforce-track` version 1 (docs/track-format.md): load, save, text.
+"""The track file format `gforce-track` versions 1 and 2 (docs/track-format.md): load, save,
+text. Version 2 adds a cross-section per point (curl, walls) and a surface per segment; a track
+that uses none of them is written as version 1, byte for byte as before.
 
 Loading never shows a traceback and never hangs: the size and point limits are checked before
 parsing, JSON nesting is bounded, and every problem becomes one `TrackError` line
@@ -16,11 +18,27 @@ import stat
 from typing import NoReturn
 
 from gforce.files import WriteError, display_name, write_atomic
-from gforce.track.model import MAX_POINTS, Track, TrackError, TrackPoint
-from gforce.track.validate import POINT_KEYS, TRACK_KEYS, clean_text, show, validate
+from gforce.track.model import (
+    DEFAULT_SURFACE,
+    DEFAULT_WALLS,
+    MAX_POINTS,
+    Track,
+    TrackError,
+    TrackPoint,
+    uses_version2,
+)
+from gforce.track.validate import (
+    POINT_KEYS,
+    POINT_KEYS_V2,
+    SEGMENT_KEYS,
+    TRACK_KEYS,
+    clean_text,
+    show,
+    validate,
+)
 
 FORMAT = "gforce-track"
-VERSION = 1
+VERSION = 2  # the newest version read and written; version 1 files load unchanged
 MAX_FILE_BYTES = 16 * 1024 * 1024
 MAX_DEPTH = 32  # the format itself needs 4 levels (object, points, point, pos); extras get more
 MAX_INT_DIGITS = 20  # no meaningful integer in a track file is longer than this
@@ -197,13 +215,13 @@ def _check_format(doc: object, source: str) -> None:
         _fail(source, "version", "required key missing")
     version = doc["version"]
     if type(version) is not int:
-        _fail(source, "version", f"must be the integer {VERSION}, got {show(version)}")
+        _fail(source, "version", f"must be the integer 1 or {VERSION}, got {show(version)}")
     if version > VERSION:
         raise TrackError(
             f"{source}: version {version} is newer than this GForce understands ({VERSION})"
         )
-    if version < VERSION:
-        _fail(source, "version", f"must be {VERSION}, got {version}")
+    if version < 1:
+        _fail(source, "version", f"must be 1 or {VERSION}, got {version}")
 
 
 def _place_of(place: str, key: str | int) -> str:
@@ -257,13 +275,39 @@ def _build(doc: dict, source: str) -> Track:
             _fail(source, key, "required key missing")
         if type(doc[key]) is not kind:
             _fail(source, key, f"must be {noun}, got {show(doc[key])}")
-    points = [_build_point(i, p, source) for i, p in enumerate(doc["points"])]
+    v2 = doc["version"] >= 2
+    points = [_build_point(i, p, source, v2) for i, p in enumerate(doc["points"])]
     extra = {k: v for k, v in doc.items() if k not in TRACK_KEYS}
+    segments, surfaces = doc["segments"], []
+    if v2 and any(type(seg) is dict for seg in segments):
+        segments, surfaces = _split_segments(segments, source)
     # Segments and checkpoints are plain lists of the parsed values: validate checks them.
-    return Track(points, doc["segments"], doc["closed"], doc["name"], doc["checkpoints"], extra)
+    return Track(points, segments, doc["closed"], doc["name"], doc["checkpoints"], extra,
+                 surfaces)  # fmt: skip
 
 
-def _build_point(i: int, obj: object, source: str) -> TrackPoint:
+def _split_segments(items: list, source: str) -> tuple[list, list[str]]:
+    """Version 2: a segment may be {"points": [...], "surface": NAME}; returns the point lists
+    and the surface names (validate checks both)."""
+    segments, surfaces = [], []
+    for k, seg in enumerate(items):
+        if type(seg) is not dict:
+            segments.append(seg)
+            surfaces.append(DEFAULT_SURFACE)
+            continue
+        place = f"segments[{k}]"
+        if "points" not in seg:
+            _fail(source, f"{place}.points", "required key missing")
+        unknown = [key for key in seg if key not in SEGMENT_KEYS]
+        if unknown:
+            _fail(source, place, f"unknown key {show(unknown[0])} (a segment object has "
+                                 '"points" and "surface")')  # fmt: skip
+        segments.append(seg["points"])
+        surfaces.append(seg.get("surface", DEFAULT_SURFACE))
+    return segments, surfaces
+
+
+def _build_point(i: int, obj: object, source: str, v2: bool = False) -> TrackPoint:
     place = f"points[{i}]"
     if type(obj) is not dict:
         what = f'must be an object {{"pos": …, "roll": …, "width": …}}, got {show(obj)}'
@@ -277,8 +321,25 @@ def _build_point(i: int, obj: object, source: str) -> TrackPoint:
     xyz = tuple(_number(source, f"{place}.pos[{c}]", v) for c, v in enumerate(pos))
     roll = _number(source, f"{place}.roll", obj["roll"])
     width = _number(source, f"{place}.width", obj["width"])
-    extra = {k: v for k, v in obj.items() if k not in POINT_KEYS} if len(obj) > 3 else {}
-    return TrackPoint(xyz, roll, width, extra)
+    if len(obj) == 3:
+        return TrackPoint(xyz, roll, width)
+    known = POINT_KEYS + POINT_KEYS_V2
+    extra = {k: v for k, v in obj.items() if k not in known}
+    if not v2:
+        for key in POINT_KEYS_V2:
+            if key in obj:
+                _fail(source, f"{place}.{key}", 'a version-2 field in a version-1 file '
+                                                '(it needs "version": 2)')  # fmt: skip
+        return TrackPoint(xyz, roll, width, extra)
+    curl = _number(source, f"{place}.curl", obj["curl"]) if "curl" in obj else 0.0
+    walls = DEFAULT_WALLS
+    if "walls" in obj:
+        given = obj["walls"]
+        if type(given) is not list or len(given) != 2:
+            _fail(source, f"{place}.walls",
+                  f"must be a list of 2 heights [left, right], got {show(given)}")  # fmt: skip
+        walls = tuple(_number(source, f"{place}.walls[{c}]", v) for c, v in enumerate(given))
+    return TrackPoint(xyz, roll, width, extra, curl, walls)
 
 
 def _number(source: str, place: str, value: object) -> float:
@@ -357,15 +418,22 @@ def _float(place: str, value: object) -> float:
         raise TrackError(f"{place}: must be a number, got {show(value)}") from None
 
 
-def _point_json(i: int, p: TrackPoint) -> str:
+def _point_json(i: int, p: TrackPoint, v2: bool) -> str:
     place = f"points[{i}]"
     obj = {
         "pos": [_float(f"{place}.pos[{c}]", v) for c, v in enumerate(p.pos)],
         "roll": _float(f"{place}.roll", p.roll),
         "width": _float(f"{place}.width", p.width),
     }
+    reserved = POINT_KEYS
+    if v2:  # only the fields that differ from the defaults: the file stays small and readable
+        reserved = POINT_KEYS + POINT_KEYS_V2
+        if p.curl != 0.0:
+            obj["curl"] = _float(f"{place}.curl", p.curl)
+        if tuple(p.walls) != DEFAULT_WALLS:
+            obj["walls"] = [_float(f"{place}.walls[{c}]", v) for c, v in enumerate(p.walls)]
     for k, v in p.extra.items():
-        if k in obj:
+        if k in reserved:
             raise TrackError(f"{place}.extra: key {show(k)} is a key of the format itself")
         obj[k] = v
     return _json(place, obj)
@@ -378,16 +446,24 @@ def _block(key: str, items: list[str]) -> str:
     return f'  "{key}": [\n' + ",\n".join("    " + item for item in items) + "\n  ]"
 
 
+def _segment_json(track: Track, k: int) -> str:
+    surface = track.surface(k)
+    if surface == DEFAULT_SURFACE:
+        return _json(f"segments[{k}]", track.segments[k])
+    return _json(f"segments[{k}]", {"points": track.segments[k], "surface": surface})
+
+
 def dumps_track(track: Track) -> str:
     """The canonical file text: the format's key order, then extras; one point and one segment
-    a line."""
+    a line. Version 1 unless the track uses a version-2 field."""
+    v2 = uses_version2(track)
     entries = [
         f'  "format": "{FORMAT}"',
-        f'  "version": {VERSION}',
+        f'  "version": {2 if v2 else 1}',
         f'  "name": {_json("name", track.name)}',
         f'  "closed": {"true" if track.closed else "false"}',
-        _block("points", [_point_json(i, p) for i, p in enumerate(track.points)]),
-        _block("segments", [_json(f"segments[{k}]", s) for k, s in enumerate(track.segments)]),
+        _block("points", [_point_json(i, p, v2) for i, p in enumerate(track.points)]),
+        _block("segments", [_segment_json(track, k) for k in range(len(track.segments))]),
         f'  "checkpoints": {_json("checkpoints", track.checkpoints)}',
     ]
     for key, value in track.extra.items():
@@ -426,5 +502,8 @@ def content_hash(track: Track) -> str:
     shape = {"points": [[list(p.pos), p.roll, p.width] for p in track.points],
              "segments": track.segments, "closed": track.closed,
              "checkpoints": track.checkpoints}  # fmt: skip
+    if uses_version2(track):  # version-1 tracks keep the hashes their caches were made with
+        shape["sections"] = [[p.curl, list(p.walls)] for p in track.points]
+        shape["surfaces"] = track.surface_list()
     text = json.dumps(shape, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:24]

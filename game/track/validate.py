@@ -14,14 +14,18 @@ from typing import NoReturn
 import numpy as np
 
 from gforce.track.model import (
+    DEFAULT_WALLS,
     G1_TOLERANCE_DEG,
     MAX_COORD,
+    MAX_CURL,
     MAX_ORDER,
     MAX_POINTS,
     MAX_ROLL,
+    MAX_WALL,
     MAX_WIDTH,
     MIN_ORDER,
     MIN_WIDTH,
+    SURFACES,
     Track,
     TrackError,
     TrackPoint,
@@ -30,6 +34,8 @@ from gforce.track.model import (
 # Keys the file format itself uses: an extra with one of these names could not be saved.
 TRACK_KEYS = ("format", "version", "name", "closed", "points", "segments", "checkpoints")
 POINT_KEYS = ("pos", "roll", "width")
+POINT_KEYS_V2 = ("curl", "walls")  # optional, version 2
+SEGMENT_KEYS = ("points", "surface")  # a version-2 segment written as an object
 
 # Rounding slack so that a joint built at exactly the tolerance is not refused.
 _BEND_SLACK_DEG = 1e-9
@@ -87,6 +93,7 @@ def validate(track: Track) -> list[str]:
     _check_header(track)
     positions = _check_points(track.points)
     _check_segments(track.segments, len(positions))
+    _check_surfaces(track)
     _check_joints(track)
     _check_usage(track)
     _check_lengths(track, positions)
@@ -168,9 +175,37 @@ def _check_point(i: int, p: object) -> tuple[float, float, float]:
             f"points[{i}].width",
             f"must be between {show(MIN_WIDTH)} and {show(MAX_WIDTH)}, got {show(width)}",
         )
+    if p.curl != 0.0 or p.walls is not DEFAULT_WALLS:
+        _check_section(i, p)
     if p.extra:
-        _check_extra(f"points[{i}].extra", p.extra, POINT_KEYS)
+        _check_extra(f"points[{i}].extra", p.extra, POINT_KEYS + POINT_KEYS_V2)
     return pos
+
+
+def _check_section(i: int, p: TrackPoint) -> None:
+    """Version 2: the cross-section's curl (degrees) and wall heights (metres)."""
+    curl = p.curl
+    if not (_is_number(curl) and 0.0 <= curl <= MAX_CURL):
+        _fail(f"points[{i}].curl", f"must be between 0 and {show(MAX_CURL)}, got {show(curl)}")
+    walls = p.walls
+    if not isinstance(walls, (tuple, list)) or len(walls) != 2:
+        _fail(f"points[{i}].walls", f"must be 2 heights [left, right], got {show(walls)}")
+    for side, h in enumerate(walls):
+        if not (_is_number(h) and 0.0 <= h <= MAX_WALL):
+            _fail(f"points[{i}].walls[{side}]",
+                  f"must be between 0 and {show(MAX_WALL)}, got {show(h)}")  # fmt: skip
+
+
+def _check_surfaces(track: Track) -> None:
+    surfaces = track.surfaces
+    if not isinstance(surfaces, list):
+        _fail("surfaces", f"must be a list of surface names, got {show(surfaces)}")
+    if len(surfaces) > len(track.segments):
+        _fail("surfaces", f"{len(surfaces)} surfaces for {len(track.segments)} segments")
+    for k, name in enumerate(surfaces):
+        if name not in SURFACES:
+            names = ", ".join(SURFACES)
+            _fail(f"segments[{k}].surface", f"must be one of {names}, got {show(name)}")
 
 
 def _check_pos(i: int, pos: object) -> tuple[float, float, float]:
