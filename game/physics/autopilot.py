@@ -4,7 +4,8 @@ The look-ahead point is found on the track *developed* flat: the centre line's h
 road plane turns by its geodesic curvature (how fast T turns about U), which is integrated once
 into a flat curve. So the target is expressed in the car's local frame of the road surface, and
 steering works the same on a banked turn, up a loop or upside down. The speed is limited by the
-curvature ahead against the car's grip and steering, with braking distances planned backwards.
+curvature ahead against the car's grip and steering, with braking distances planned backwards;
+grip and brakes are those of the surface at each sample (ice: slow, and braking early).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 from gforce.track.build import TrackGeometry
 
 from .car import CarParams, CarState, Controls
+from .surfaces import surface
 from .trackline import TrackLine
 
 GRIP_SHARE = 0.8  # of the car's lateral grip the autopilot plans to use
@@ -30,11 +32,23 @@ class Autopilot:
                  params: CarParams | None = None):  # fmt: skip
         self.boost = boost
         self.params = params or CarParams()
-        self.line = TrackLine(geom.centerline())
+        cl = geom.centerline()
+        self.line = TrackLine(cl)
+        self._surfaces(geom, cl.segment)
         self._develop()
         self._plan_speeds()
 
     # --- planning (once per track) ------------------------------------------------------------
+    def _surfaces(self, geom: TrackGeometry, segment: np.ndarray) -> None:
+        """Per sample (of the line's extended arrays), the share of the car's grip and brakes
+        its surface leaves: the velocity turns no faster than the lesser of grip and turn."""
+        by_segment = [surface(name) for name in geom.track.surface_list()]
+        kinds = [by_segment[k] for k in segment.tolist()]
+        if self.line.closed:
+            kinds.append(kinds[0])
+        self.grip_share = np.array([min(k.grip, k.turn) for k in kinds])
+        self.brake_share = np.array([k.brake for k in kinds])
+
     def _develop(self) -> None:
         """The centre line unrolled flat: heading theta (to the right), x forward, y right;
         a closed track is developed over two laps so the look-ahead runs past the seam."""
@@ -68,21 +82,21 @@ class Autopilot:
         p = self.params
         v = SPEED_GRID[None, :]
         steer_k = np.tan(p.max_steer / (1.0 + v / p.steer_speed)) / p.wheelbase
-        grip_k = GRIP_SHARE * p.grip / (v * v)
+        grip_k = GRIP_SHARE * p.grip * self.grip_share[:, None] / (v * v)
         k = np.abs(self.kappa)[:, None]
         ok = (k <= 0.85 * steer_k) & (k <= grip_k)
         # The highest grid speed that is fine (speeds below it are fine too).
         limit = np.where(ok.any(axis=1), SPEED_GRID[np.argmin(ok, axis=1) - 1], SPEED_GRID[0])
         limit = np.where(ok.all(axis=1), SPEED_GRID[-1], limit)
         s = self.line.s
-        decel = 2.0 * BRAKE_SHARE * p.brake
+        decel = (2.0 * BRAKE_SHARE * p.brake * self.brake_share).tolist()
         laps = 2 if self.line.closed else 1
         allowed = limit.astype(float).copy()
         for _ in range(laps):  # backwards: a circuit's braking runs across the seam
             if self.line.closed:
                 allowed[-1] = min(allowed[-1], allowed[0])
             for i in range(len(s) - 2, -1, -1):
-                reach = math.sqrt(allowed[i + 1] ** 2 + decel * (s[i + 1] - s[i]))
+                reach = math.sqrt(allowed[i + 1] ** 2 + decel[i] * (s[i + 1] - s[i]))
                 if reach < allowed[i]:
                     allowed[i] = reach
             if self.line.closed:

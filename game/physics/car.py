@@ -27,6 +27,7 @@ import numpy as np
 from gforce.track.sweep import ROAD, WALL
 
 from . import collision as col
+from .surfaces import Surface
 from .world import World
 
 WALL_EVENT_SPEED = 0.3  # m/s into a wall: slower contacts are scraping, not hits
@@ -100,6 +101,7 @@ class CarState:
     sliding: bool = False
     wall_contact: bool = False
     steer_angle: float = 0.0  # rad, for drawing the wheels
+    surface: str = "asphalt"  # the road surface under the car (its last, in the air)
     last_checkpoint: int = -1  # gate passed last (-1: the start line)
     checkpoint_s: float = 0.0  # where a reset puts the car
     params: CarParams = field(default_factory=CarParams)
@@ -176,6 +178,8 @@ def _engine(st: CarState, ctl: Controls, dt: float, events: list[Event]) -> None
 
 def _drive(st: CarState, ctl: Controls, world: World, dt: float, events: list[Event]) -> None:
     p = st.params
+    srf = world.surface_at(st.s)
+    st.surface = srf.name
     f, u, v = st.forward, st.up, st.velocity
     r = _cross(f, u)
     vf = float(v @ f)
@@ -183,18 +187,18 @@ def _drive(st: CarState, ctl: Controls, world: World, dt: float, events: list[Ev
     speed = abs(vf)
     st.steer_angle = _clamp(ctl.steer, -1.0, 1.0) * p.max_steer / (1.0 + speed / p.steer_speed)
     yaw = vf * math.tan(st.steer_angle) / p.wheelbase
-    cap = p.grip * p.turn_slack / max(speed, 1.0)
+    cap = p.grip * srf.turn * p.turn_slack / max(speed, 1.0)
     phi = _clamp(yaw, -cap, cap) * dt
     c, s = math.cos(phi), math.sin(phi)
     f, r = f * c + r * s, r * c - f * s
     # The velocity in the turned frame: forward speed from the engine, sideways from the tyres.
     vf, vl = float(v @ f), float(v @ r)
-    vf = _longitudinal(st, ctl, vf, float(f[1]) * world.gravity[1], dt)
-    grip = p.grip * dt
+    vf = _longitudinal(st, ctl, srf, vf, float(f[1]) * world.gravity[1], dt)
+    grip = p.grip * srf.grip * dt
     vl = vl - grip if vl > grip else vl + grip if vl < -grip else 0.0
     st.sliding = abs(vl) > 0.5
     if st.sliding:
-        vf *= max(0.0, 1.0 - p.slide_drag * abs(vl) * dt)
+        vf *= max(0.0, 1.0 - p.slide_drag * srf.slide_drag * abs(vl) * dt)
     st.forward, st.velocity = f, f * vf + r * vl
     st.wall_contact = False
     dist = math.sqrt(float(st.velocity @ st.velocity)) * dt
@@ -206,22 +210,26 @@ def _drive(st: CarState, ctl: Controls, world: World, dt: float, events: list[Ev
         st.velocity = st.velocity * max(0.0, 1.0 - p.wall_drag * dt)
 
 
-def _longitudinal(st: CarState, ctl: Controls, vf: float, g_along: float, dt: float) -> float:
-    """New forward speed: engine, boost, brakes and reverse, gravity along the slope, drag."""
+def _longitudinal(st: CarState, ctl: Controls, srf: Surface, vf: float, g_along: float,
+                  dt: float) -> float:  # fmt: skip
+    """New forward speed: engine, boost (and a boost pad's push), brakes (as the surface lets
+    them) and reverse, gravity along the slope, drag."""
     p = st.params
     throttle = _clamp(ctl.throttle, 0.0, 1.0)
     brake = _clamp(ctl.brake, 0.0, 1.0)
     if vf > 0.5 or (vf >= -0.5 and brake == 0.0):  # forward gear
         push = throttle * p.accel * max(0.0, 1.0 - vf / p.top_speed)
-        stop = brake * p.brake if vf > 0.5 else 0.0
+        stop = brake * p.brake * srf.brake if vf > 0.5 else 0.0
     else:  # reverse gear: the brake pedal drives backwards, the throttle brakes
         push = -brake * p.reverse_accel * max(0.0, 1.0 + vf / p.reverse_top_speed)
-        stop = throttle * p.brake
+        stop = throttle * p.brake * srf.brake
     if st.boosting:
         push += p.boost_accel * max(0.0, 1.0 - vf / p.boost_top_speed)
+    if srf.push:
+        push += srf.push * max(0.0, 1.0 - vf / p.boost_top_speed)
     v = vf + (push + g_along) * dt
     # Brakes and resistance pull the speed towards zero but never through it.
-    stop = (stop + p.rolling + p.drag * v * v) * dt
+    stop = (stop + p.rolling + srf.rolling + p.drag * v * v) * dt
     return max(0.0, v - stop) if v > 0.0 else min(0.0, v + stop)
 
 
