@@ -119,7 +119,8 @@ def test_obj_has_one_line_per_vertex_and_triangle(tracks, exported):
 def test_centerline_json_is_the_spec_document(tracks, exported):
     doc = json.loads(exported["circle.json"].read_text())
     cl = tracks["circle"].centerline()
-    fields = ["s", "position", "tangent", "up", "right", "roll", "width", "segment"]
+    fields = ["s", "position", "tangent", "up", "right", "roll", "width", "segment", "curl",
+              "walls", "surface"]  # fmt: skip
     assert list(doc) == ["format", "version", "closed", "length", *fields]
     assert (doc["format"], doc["version"], doc["closed"]) == ("gforce-centerline", 1, True)
     assert doc["length"] == pytest.approx(tracks["circle"].length)

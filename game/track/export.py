@@ -5,6 +5,11 @@ cross-section and v is the arc length divided by a texture tile length: 10 m on 
 on a closed track the nearest length that fits a whole number of times into the lap, so a
 tiling texture meets itself at the start line without a seam. Every file is written atomically
 (gforce.files.write_atomic): a reader sees the old file or the new one, never half of one.
+
+Surfaces: each segment's triangles (road, walls and underside) belong to its surface. The
+`.glb` has one primitive and one material per surface the track uses, named after it; the
+`.obj` groups the faces the same way under `usemtl NAME`; the centre line carries each
+sample's curl, walls and surface.
 """
 
 from __future__ import annotations
@@ -18,7 +23,9 @@ import pygltflib
 
 from gforce.files import write_atomic
 
+from .bezier import bernstein
 from .build import Centerline, TrackGeometry
+from .model import COL_CURL, COL_WALL_L, COL_WALL_R, SURFACES
 
 TEXTURE_TILE = 10.0  # metres of track per texture repeat (before fitting it to a closed lap)
 GENERATOR = "GForce"
@@ -28,6 +35,14 @@ _ELEMENT_ARRAY_BUFFER = 34963
 _FLOAT = 5126
 _UNSIGNED_INT = 5125
 _TRIANGLES = 4
+# Each surface's glTF material: base colour (linear RGBA), metallic, roughness, emissive.
+SURFACE_MATERIALS = {
+    "asphalt": ([0.6, 0.6, 0.62, 1.0], 0.0, 0.8, None),
+    "concrete": ([0.75, 0.74, 0.7, 1.0], 0.0, 0.85, None),
+    "dirt": ([0.5, 0.36, 0.23, 1.0], 0.0, 1.0, None),
+    "ice": ([0.8, 0.9, 0.98, 1.0], 0.0, 0.1, None),
+    "boost": ([1.0, 0.72, 0.08, 1.0], 0.0, 0.5, [0.4, 0.25, 0.0]),
+}
 
 
 # --- shared --------------------------------------------------------------------------------------
@@ -38,7 +53,10 @@ def texture_tile(length: float, closed: bool) -> float:
     return length / max(1, round(length / TEXTURE_TILE))
 
 
-def _centerline_fields(cl: Centerline) -> dict:
+def _centerline_fields(cl: Centerline, geom: TrackGeometry) -> dict:
+    curl, walls = cross_sections(geom)
+    track = geom.track
+    names = np.array(track.surface_list() or [SURFACES[0]])
     return {
         "s": cl.s.astype(np.float64),
         "position": cl.position.astype(np.float64),
@@ -48,7 +66,33 @@ def _centerline_fields(cl: Centerline) -> dict:
         "roll": cl.roll.astype(np.float64),
         "width": cl.width.astype(np.float64),
         "segment": cl.segment.astype(np.int64),
+        "curl": curl,
+        "walls": walls,
+        "surface": names[cl.segment],
     }
+
+
+def cross_sections(geom: TrackGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """Curl (n,) in degrees and walls (n, 2) in metres (left, right) at each centre-line
+    sample, interpolated by the segment's Bezier weights as roll and width are."""
+    track, n = geom.track, len(geom.segments)
+    parts = []
+    for k, g in enumerate(geom.segments):
+        t = g.samples.t if not track.closed and k == n - 1 else g.samples.t[:-1]
+        ctrl = track.segment_controls(k)[:, [COL_CURL, COL_WALL_L, COL_WALL_R]]
+        # Relative to the first control value: a value constant along the segment is exact.
+        parts.append(ctrl[0] + bernstein(len(ctrl) - 1, t) @ (ctrl - ctrl[0]))
+    values = np.concatenate(parts)
+    return values[:, 0], values[:, 1:]
+
+
+def triangle_surfaces(geom: TrackGeometry) -> np.ndarray:
+    """(F,) uint8: the index in SURFACES of each triangle's segment's surface, in the order
+    of TrackGeometry.mesh()."""
+    track = geom.track
+    codes = [SURFACES.index(track.surface(k)) for k in range(len(geom.segments))]
+    counts = [len(g.mesh.indices) for g in geom.segments]
+    return np.repeat(np.array(codes, dtype=np.uint8), counts)
 
 
 def export_arrays(geom: TrackGeometry) -> dict[str, np.ndarray]:
@@ -58,10 +102,12 @@ def export_arrays(geom: TrackGeometry) -> dict[str, np.ndarray]:
       positions (V, 3) float32, metres, y up;  normals (V, 3) float32, unit, outward;
       uv (V, 2) float32: u across the face 0..1, v = arc length / texture_tile (as in the
       .obj/.glb exports);  material (V,) uint8: 0 road, 1 wall, 2 underside, 3 end cap;
-      indices (F, 3) uint32.
+      indices (F, 3) uint32;  triangle_surface (F,) uint8: index in
+      gforce.track.model.SURFACES of the surface of the triangle's segment.
     Centre line, one sample per row in driving order (as the `.json` export):
       s (n,) arc length in metres; position, tangent, up, right (n, 3), the last three unit
-      with right = tangent × up; roll (n,) degrees; width (n,) metres; segment (n,) int64.
+      with right = tangent × up; roll (n,) degrees; width (n,) metres; segment (n,) int64;
+      curl (n,) degrees; walls (n, 2) metres, left and right; surface (n,) names.
     Scalars as 0-d arrays: closed (bool), length (metres), texture_tile (metres).
     """
     mesh = geom.mesh()
@@ -73,8 +119,9 @@ def export_arrays(geom: TrackGeometry) -> dict[str, np.ndarray]:
         "uv": _tiled_uv(mesh.uv, tile),
         "material": mesh.material.astype(np.uint8),
         "indices": mesh.indices.astype(np.uint32),
+        "triangle_surface": triangle_surfaces(geom),
     }
-    arrays.update(_centerline_fields(cl))
+    arrays.update(_centerline_fields(cl, geom))
     arrays["closed"] = np.asarray(bool(cl.closed))
     arrays["length"] = np.asarray(float(cl.length))
     arrays["texture_tile"] = np.asarray(float(tile))
@@ -95,8 +142,17 @@ def _format_rows(line: str, values: np.ndarray) -> str:
     return (line * len(values)) % tuple(values.ravel().tolist())
 
 
+def _surface_groups(arrays: dict[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
+    """(surface name, its triangles' rows in `indices`, in order) per surface in use, in the
+    order of SURFACES."""
+    codes = arrays["triangle_surface"]
+    return [(name, np.flatnonzero(codes == i)) for i, name in enumerate(SURFACES)
+            if (codes == i).any()]  # fmt: skip
+
+
 def obj_text(arrays: dict[str, np.ndarray]) -> str:
-    """Wavefront OBJ: v, vn, vt per vertex and 1-based `f a/a/a b/b/b c/c/c` triangles."""
+    """Wavefront OBJ: v, vn, vt per vertex and 1-based `f a/a/a b/b/b c/c/c` triangles, the
+    faces of each surface after its `usemtl NAME`."""
     faces = np.repeat(arrays["indices"].astype(np.int64) + 1, 3, axis=1)  # a a a b b b c c c
     parts = [
         f"# {GENERATOR} track export: {len(arrays['positions'])} vertices, "
@@ -105,8 +161,10 @@ def obj_text(arrays: dict[str, np.ndarray]) -> str:
         _format_rows("v %.9g %.9g %.9g\n", arrays["positions"].astype(np.float64)),
         _format_rows("vn %.9g %.9g %.9g\n", arrays["normals"].astype(np.float64)),
         _format_rows("vt %.9g %.9g\n", arrays["uv"].astype(np.float64)),
-        _format_rows("f %d/%d/%d %d/%d/%d %d/%d/%d\n", faces),
     ]
+    for name, rows in _surface_groups(arrays):
+        parts.append(f"usemtl {name}\n")
+        parts.append(_format_rows("f %d/%d/%d %d/%d/%d %d/%d/%d\n", faces[rows]))
     return "".join(parts)
 
 
@@ -135,37 +193,50 @@ def _accessor(view: int, data: np.ndarray, kind: str, component: int, bounds: bo
     return acc
 
 
+def _material(name: str) -> pygltflib.Material:
+    color, metallic, roughness, emissive = SURFACE_MATERIALS[name]
+    return pygltflib.Material(
+        name=name,
+        pbrMetallicRoughness=pygltflib.PbrMetallicRoughness(
+            baseColorFactor=color, metallicFactor=metallic, roughnessFactor=roughness
+        ),
+        emissiveFactor=emissive or [0.0, 0.0, 0.0],
+    )
+
+
 def glb_bytes(arrays: dict[str, np.ndarray]) -> bytes:
-    """glTF 2.0 binary: one mesh, one indexed triangle primitive, one PBR material."""
+    """glTF 2.0 binary: one mesh with one indexed triangle primitive and one PBR material per
+    surface the track uses; each primitive has only the vertices its triangles use."""
     pos = arrays["positions"].astype(np.float32)
     nrm = arrays["normals"].astype(np.float32)
     uv = arrays["uv"].astype(np.float32)
-    idx = arrays["indices"].astype(np.uint32).reshape(-1)
-    blob, views = _glb_views([(pos, _ARRAY_BUFFER), (nrm, _ARRAY_BUFFER), (uv, _ARRAY_BUFFER),
-                              (idx, _ELEMENT_ARRAY_BUFFER)])  # fmt: skip
-    accessors = [
-        _accessor(0, pos, pygltflib.VEC3, _FLOAT, bounds=True),
-        _accessor(1, nrm, pygltflib.VEC3, _FLOAT),
-        _accessor(2, uv, pygltflib.VEC2, _FLOAT),
-        _accessor(3, idx, pygltflib.SCALAR, _UNSIGNED_INT),
-    ]
-    primitive = pygltflib.Primitive(
-        attributes=pygltflib.Attributes(POSITION=0, NORMAL=1, TEXCOORD_0=2),
-        indices=3, material=0, mode=_TRIANGLES,
-    )  # fmt: skip
-    material = pygltflib.Material(
-        name="track",
-        pbrMetallicRoughness=pygltflib.PbrMetallicRoughness(
-            baseColorFactor=[0.6, 0.6, 0.62, 1.0], metallicFactor=0.0, roughnessFactor=0.8
-        ),
-    )
+    tris = arrays["indices"].astype(np.uint32)
+    blocks, accessors, primitives, materials = [], [], [], []
+    for name, rows in _surface_groups(arrays):
+        used, local = np.unique(tris[rows].reshape(-1), return_inverse=True)
+        idx = local.reshape(-1).astype(np.uint32)
+        view = len(blocks)
+        blocks += [(pos[used], _ARRAY_BUFFER), (nrm[used], _ARRAY_BUFFER),
+                   (uv[used], _ARRAY_BUFFER), (idx, _ELEMENT_ARRAY_BUFFER)]  # fmt: skip
+        accessors += [
+            _accessor(view, pos[used], pygltflib.VEC3, _FLOAT, bounds=True),
+            _accessor(view + 1, nrm[used], pygltflib.VEC3, _FLOAT),
+            _accessor(view + 2, uv[used], pygltflib.VEC2, _FLOAT),
+            _accessor(view + 3, idx, pygltflib.SCALAR, _UNSIGNED_INT),
+        ]
+        primitives.append(pygltflib.Primitive(
+            attributes=pygltflib.Attributes(POSITION=view, NORMAL=view + 1, TEXCOORD_0=view + 2),
+            indices=view + 3, material=len(materials), mode=_TRIANGLES,
+        ))  # fmt: skip
+        materials.append(_material(name))
+    blob, views = _glb_views(blocks)
     gltf = pygltflib.GLTF2(
         asset=pygltflib.Asset(version="2.0", generator=GENERATOR),
         scene=0,
         scenes=[pygltflib.Scene(nodes=[0])],
         nodes=[pygltflib.Node(name="track", mesh=0)],
-        meshes=[pygltflib.Mesh(name="track", primitives=[primitive])],
-        materials=[material],
+        meshes=[pygltflib.Mesh(name="track", primitives=primitives)],
+        materials=materials,
         accessors=accessors,
         bufferViews=views,
         buffers=[pygltflib.Buffer(byteLength=len(blob))],
@@ -175,16 +246,18 @@ def glb_bytes(arrays: dict[str, np.ndarray]) -> bytes:
 
 
 # --- .json (centre line) -------------------------------------------------------------------------
-def centerline_document(cl: Centerline) -> dict:
+def centerline_document(geom: TrackGeometry) -> dict:
     """The `gforce-centerline` version 1 document."""
+    cl = geom.centerline()
     doc = {"format": "gforce-centerline", "version": 1, "closed": bool(cl.closed),
            "length": float(cl.length)}  # fmt: skip
-    doc.update({k: v.tolist() for k, v in _centerline_fields(cl).items()})
+    doc.update({k: v.tolist() for k, v in _centerline_fields(cl, geom).items()})
     return doc
 
 
-def centerline_text(cl: Centerline) -> str:
-    return json.dumps(centerline_document(cl), separators=(",", ":"), allow_nan=False) + "\n"
+def centerline_text(geom: TrackGeometry) -> str:
+    doc = centerline_document(geom)
+    return json.dumps(doc, separators=(",", ":"), allow_nan=False) + "\n"
 
 
 # --- dispatch ------------------------------------------------------------------------------------
@@ -198,7 +271,7 @@ def export_track(geom: TrackGeometry, path: str | os.PathLike) -> None:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".json":
-        data = centerline_text(geom.centerline()).encode("utf-8")
+        data = centerline_text(geom).encode("utf-8")
     elif suffix == ".obj":
         data = obj_text(export_arrays(geom)).encode("ascii")
     elif suffix == ".glb":
