@@ -10,6 +10,7 @@ import numpy as np
 from . import mat
 
 WORLD_UP = np.array([0.0, 1.0, 0.0])
+TOP_PITCH = 89.0  # the orbit camera's steepest pitch: the top view looks straight down
 
 
 def _unit(v) -> np.ndarray:
@@ -116,6 +117,22 @@ class OrbitCamera:
                  fov_y=55.0):  # fmt: skip
         self.target = np.asarray(target, dtype=np.float64).copy()
         self.yaw, self.pitch, self.distance, self.fov_y = yaw, pitch, distance, fov_y
+        self._before_top: tuple | None = None  # the view to go back to from the top view
+
+    @property
+    def top_view(self) -> bool:
+        return self._before_top is not None
+
+    def toggle_top(self) -> bool:
+        """Look straight down on the target (True), or go back to the view from before the
+        top view (False)."""
+        if self._before_top is None:
+            self._before_top = (self.target.copy(), self.yaw, self.pitch, self.distance)
+            self.pitch = TOP_PITCH
+            return True
+        target, self.yaw, self.pitch, self.distance = self._before_top
+        self.target, self._before_top = target.copy(), None
+        return False
 
     def _offset(self) -> np.ndarray:
         y, p = math.radians(self.yaw), math.radians(self.pitch)

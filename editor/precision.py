@@ -1,0 +1,80 @@
+"""The editor's precision keys: snapping toggles, the top view, the cross-section presets
+(curl, walls), the segment's surface, and the property panel's typing. `key` turns one key
+into the tool's actions, or returns None when the key is not one of these."""
+
+from __future__ import annotations
+
+from gforce.events import ApplyCommand
+from gforce.intents import Key
+from gforce.track.model import SURFACES
+
+from .commands import SetCurl, SetSurface, SetWalls
+from .property_panel import CONFIRM, selected_segment
+
+CURL_PRESETS = (0.0, 180.0, 360.0)  # flat road, half-pipe, tube
+WALL_PRESETS = (0.0, 1.0, 2.0, 5.0)  # metres, both sides
+GRID_KEY, ANGLE_KEY, TOP_KEY = "g", "h", "t"
+CURL_KEY, WALLS_KEY, SURFACE_KEY = "u", "j", "v"
+POINT_KEYS = (CURL_KEY, WALLS_KEY, SURFACE_KEY) + CONFIRM  # these need a selected point
+KEY_ROWS = [
+    ("G  /  H", "grid snap (off, 1 m, 5 m) / angle snap 15°"),
+    ("T", "top view (again: back to the view before)"),
+    ("Enter, click a field", "type a value (Up Down: field, Enter applies, Esc cancels)"),
+    ("U  /  J  /  V", "curl 0-180-360 / wall heights / segment surface (Shift: back)"),
+]
+
+
+def next_preset(presets, value: float, back: bool) -> float:
+    """The preset after value (before, going back), wrapping round."""
+    if back:
+        lower = [p for p in presets if p < value - 1e-9]
+        return lower[-1] if lower else presets[-1]
+    higher = [p for p in presets if p > value + 1e-9]
+    return higher[0] if higher else presets[0]
+
+
+def key(tool, ev: Key) -> list | None:
+    """The tool's actions for a precision key; None: not one of them."""
+    k, panel, i = ev.key, tool.panel, tool.selected
+    if panel.typing:
+        if i is None:
+            panel.cancel()
+            return None
+        result = panel.key(k, ev.text, tool.track, i)
+        if result.error:
+            tool.document.status.show(result.error, 5.0)
+        return [ApplyCommand(result.command)] if result.command is not None else []
+    if k == GRID_KEY:
+        tool.snapping.cycle_grid()
+    elif k == ANGLE_KEY:
+        tool.snapping.toggle_angle()
+    elif k == TOP_KEY:
+        top = tool.orbit.toggle_top()
+        tool.document.status.show("top view" if top else "back to the view before", 2.0)
+        return []
+    elif k not in POINT_KEYS:
+        return None
+    elif i is None:
+        tool.document.status.show("click a point first (or [ ] to step through them)", 3.0)
+        return []
+    else:
+        return _point_key(tool, k, ev.shift, i)
+    tool.document.status.show(tool.snapping.label(), 2.0)
+    return []
+
+
+def _point_key(tool, k: str, back: bool, i: int) -> list:
+    track = tool.track
+    p = track.points[i]
+    if k in CONFIRM:
+        tool.panel.focus_field(0)
+        return []
+    if k == CURL_KEY:
+        return [ApplyCommand(SetCurl(track, i, next_preset(CURL_PRESETS, p.curl, back)))]
+    if k == WALLS_KEY:
+        h = next_preset(WALL_PRESETS, max(p.walls), back)
+        return [ApplyCommand(SetWalls(track, i, (h, h)))]
+    seg = selected_segment(track, i)
+    now = SURFACES.index(track.surface(seg))
+    name = SURFACES[(now + (-1 if back else 1)) % len(SURFACES)]
+    return [ApplyCommand(SetSurface(track, seg, name))]
