@@ -69,6 +69,11 @@ COMMANDS = {
                           lambda t: c.AppendSegment((260.0, 0.0, 260.0), order=4)),
     "delete": ({"cmd": "delete", "point": 5}, lambda t: c.DeletePoint(5)),
     "checkpoint": ({"cmd": "checkpoint", "joint": 3}, lambda t: c.ToggleCheckpoint(3)),
+    "curl": ({"cmd": "curl", "point": 2, "deg": 90}, lambda t: c.SetCurl(t, 2, 90.0)),
+    "walls": ({"cmd": "walls", "point": 4, "m": [2, 0.5]},
+              lambda t: c.SetWalls(t, 4, (2.0, 0.5))),
+    "surface": ({"cmd": "surface", "segment": -1, "name": "ice"},
+                lambda t: c.SetSurface(t, 1, "ice")),
 }  # fmt: skip
 
 
@@ -147,6 +152,14 @@ REFUSALS = {
     "width out of range": ({"cmd": "width", "point": 1, "m": 500}, "the width must be 1 to 200 m"),
     "refused geometry": ({"cmd": "move", "point": 5, "to": [100, 0, -20]}, "refused: segments[1]"),
     "refused close": ({"cmd": "close"}, "refused: "),
+    "curl out of range": ({"cmd": "curl", "point": 1, "deg": 400},
+                          "the curl must be 0 to 360 degrees"),
+    "walls not a pair": ({"cmd": "walls", "point": 1, "m": [1, 2, 3]},
+                         '"m" must be a list of 2 numbers'),
+    "unknown surface": ({"cmd": "surface", "segment": 0, "name": "lava"},
+                        "unknown surface 'lava' (one of asphalt"),
+    "segment out of range": ({"cmd": "surface", "segment": 2, "name": "ice"},
+                             "there is no segment 2: the track has 2 segments"),
     "open an open track": ({"cmd": "open"}, "the track is already open"),
     "undo with no history": ({"cmd": "undo"}, "nothing to undo"),
     "redo with nothing undone": ({"cmd": "redo"}, "nothing to redo"),
