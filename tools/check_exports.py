@@ -18,6 +18,10 @@ in opposite directions, Euler characteristic 0 (closed: a torus) or 2 (open: a s
 positive volume (outward), unit normals, and texture v continuous across welded vertices
 (a whole-number jump is allowed on closed tracks: the start line's seam). Whether a track is
 closed comes from the centre line of the same name when given, else from the mesh topology.
+Surfaces: the centre line's curl (0..360°), walls ([left, right], 0..5 m) and surface (a known
+name, one per segment) per sample; a .glb has one material per surface, each named after it
+and used by one primitive; an .obj's `usemtl` names are surfaces. With a centre line of the
+same name, the mesh's surfaces are exactly the centre line's.
 """
 
 from __future__ import annotations
@@ -39,6 +43,8 @@ V_TOL = 1e-3  # texture v, in texture repeats
 SIN45 = float(np.sqrt(0.5))
 CL_FIELDS = ("s", "position", "tangent", "up", "right", "roll", "width", "segment")
 VECTOR_FIELDS = ("position", "tangent", "up", "right")
+SURFACES = ("asphalt", "concrete", "dirt", "ice", "boost")
+MAX_CURL, MAX_WALL = 360.0, 5.0
 
 
 class Unreadable(Exception):
@@ -220,7 +226,65 @@ def check_centerline(doc: dict) -> list[str]:
         return problems
     closed, length = doc["closed"], float(doc["length"])
     return (check_order(cl, closed, length) + check_frames(cl) + check_level(cl)
-            + check_smooth(cl, closed) + check_spacing(cl, closed))  # fmt: skip
+            + check_smooth(cl, closed) + check_spacing(cl, closed)
+            + check_cross_sections(doc, cl))  # fmt: skip
+
+
+def check_cross_sections(doc: dict, cl: dict) -> list[str]:
+    """curl, walls and surface: one per sample, in range, one surface per segment."""
+    n, problems = len(cl["s"]), []
+    for name, shape, top in (("curl", (n,), MAX_CURL), ("walls", (n, 2), MAX_WALL)):
+        try:
+            a = np.asarray(doc[name], dtype=np.float64)
+        except KeyError:
+            problems.append(f"{name}: missing")
+            continue
+        except (TypeError, ValueError):
+            problems.append(f"{name}: not a list of numbers")
+            continue
+        if a.shape != shape:
+            problems.append(f"{name}: expected shape {shape}, got {a.shape}")
+        elif not (np.isfinite(a).all() and (a >= 0.0).all() and (a <= top).all()):
+            i = int(np.flatnonzero(~((a >= 0.0) & (a <= top)).reshape(n, -1).all(axis=1))[0])
+            problems.append(f"{name}: must be between 0 and {top:g} at {_where(cl, i)}")
+    names = doc.get("surface")
+    if not isinstance(names, list) or len(names) != n:
+        return problems + [f"surface: expected a list of {n} names"]
+    unknown = [i for i, x in enumerate(names) if x not in SURFACES]
+    if unknown:
+        return problems + [f"surface: unknown {names[unknown[0]]!r} at {_where(cl, unknown[0])}"]
+    codes = np.array([SURFACES.index(x) for x in names])
+    seg = cl["segment"]
+    split = np.flatnonzero((codes[1:] != codes[:-1]) & (seg[1:] == seg[:-1]))
+    if len(split):
+        problems.append(f"surface: changes within a segment at {_where(cl, int(split[0]) + 1)}")
+    return problems
+
+
+def centerline_surfaces(doc: dict) -> set[str] | None:
+    names = doc.get("surface")
+    return set(names) if isinstance(names, list) and all(x in SURFACES for x in names) else None
+
+
+def glb_materials(doc: dict) -> tuple[set[str], list[str]]:
+    """The surfaces of a glTF document's primitives: one material each, named after it."""
+    materials, problems, used = doc.get("materials", []), [], {}
+    for m, mesh in enumerate(doc.get("meshes", [])):
+        for p, prim in enumerate(mesh.get("primitives", [])):
+            where, k = f"meshes[{m}].primitives[{p}]", prim.get("material")
+            if not isinstance(k, int) or not 0 <= k < len(materials):
+                problems.append(f"{where}: no material")
+            elif k in used:
+                problems.append(f"{where}: shares material {k} with {used[k]}")
+            else:
+                used[k] = where
+    names = [mat.get("name") for mat in materials]
+    for k, name in enumerate(names):
+        if name not in SURFACES:
+            problems.append(f"materials[{k}]: {name!r} is not a surface name")
+        elif names.index(name) != k:
+            problems.append(f"materials[{k}]: a second material named {name!r}")
+    return {x for x in names if x in SURFACES}, problems
 
 
 # --- meshes: readers ---------------------------------------------------------------------------
@@ -253,7 +317,7 @@ def load_obj(path: str) -> dict:
     except (OSError, UnicodeDecodeError) as e:
         raise Unreadable(f"cannot read: {e}") from None
     data = {"v": [], "vt": [], "vn": []}
-    faces = []
+    faces, materials = [], []
     try:
         for line in lines:
             tokens = line.split()
@@ -266,11 +330,17 @@ def load_obj(path: str) -> dict:
                 if len(tokens) < 4:
                     raise ValueError(f"a face with fewer than 3 corners: {line!r}")
                 faces.append((tokens[1:], len(data["v"]), len(data["vt"]), len(data["vn"])))
+            elif key == "usemtl":
+                materials.append(line[len("usemtl") :].strip())
         pos = np.array(data["v"], dtype=np.float64).reshape(-1, 3)
         corners = _obj_faces(faces)
     except ValueError as e:
         raise Unreadable(f"not a readable OBJ file: {e}") from None
-    return _corner_mesh(pos, data["vt"], data["vn"], corners)
+    mesh = _corner_mesh(pos, data["vt"], data["vn"], corners)
+    mesh["problems"] += [f"usemtl {x!r}: not a surface name" for x in materials
+                         if x not in SURFACES]  # fmt: skip
+    mesh["surfaces"] = {x for x in materials if x in SURFACES}
+    return mesh
 
 
 def _corner_mesh(pos, uvs, normals, corners) -> dict:
@@ -444,7 +514,8 @@ def load_glb(path: str) -> dict:
     if not meshes:
         raise Unreadable("no mesh primitives")
     merged = _merge(meshes)
-    merged["problems"] = problems
+    merged["surfaces"], more = glb_materials(doc)
+    merged["problems"] = problems + more
     return merged
 
 
@@ -625,15 +696,34 @@ def closed_by_stem(paths: list[str]) -> dict[str, bool]:
     return out
 
 
-def check_file(path: str, closed: dict[str, bool]) -> tuple[list[str], str]:
+def surfaces_by_stem(paths: list[str]) -> dict[str, set[str]]:
+    """The surfaces of each readable centre line, which a mesh of the same name must match."""
+    out = {}
+    for path in paths:
+        if _suffix(path) == ".json":
+            try:
+                names = centerline_surfaces(load_centerline(path))
+            except Unreadable:
+                continue
+            if names is not None:
+                out[_stem(path)] = names
+    return out
+
+
+def check_file(path: str, closed: dict[str, bool],
+               surfaces: dict[str, set[str]] | None = None) -> tuple[list[str], str]:  # fmt: skip
     suffix = _suffix(path)
     try:
         if suffix == ".json":
             return check_centerline(load_centerline(path)), ""
-        if suffix == ".obj":
-            return check_mesh(load_obj(path), closed.get(_stem(path)))
-        if suffix == ".glb":
-            return check_mesh(load_glb(path), closed.get(_stem(path)))
+        if suffix in (".obj", ".glb"):
+            mesh = load_obj(path) if suffix == ".obj" else load_glb(path)
+            problems, note = check_mesh(mesh, closed.get(_stem(path)))
+            want = (surfaces or {}).get(_stem(path))
+            if want is not None and mesh["surfaces"] != want:
+                problems.append(f"surfaces {sorted(mesh['surfaces'])}, but the centre line has "
+                                f"{sorted(want)}")  # fmt: skip
+            return problems, note
     except Unreadable as e:
         return [str(e)], ""
     return [f"unknown file type {suffix or '(none)'!r}: expected .obj, .glb or .json"], ""
@@ -644,9 +734,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("files", nargs="+", help="exported .obj, .glb and centre-line .json files")
     args = parser.parse_args(argv)
     closed = closed_by_stem(args.files)
+    surfaces = surfaces_by_stem(args.files)
     failed = False
     for path in args.files:
-        problems, note = check_file(path, closed)
+        problems, note = check_file(path, closed, surfaces)
         for p in problems:
             print(f"{path}: {p}")
         if problems:
