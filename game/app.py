@@ -124,7 +124,7 @@ def build_world(res: Resources, window=None, renderer=None) -> dict:
     systems = {
         "dialogs": DialogSystem(ui, res.intents, res.view, res.input),
         "modes": ModeSystem(ui, res.intents, res.view, doc, res.tool, bus, window,
-                            doc.recovery),  # fmt: skip
+                            doc.recovery, res.race),  # fmt: skip
         "editor": EditorSystem(ui, res.intents, res.input, res.view, res.clock, res.tool, bus,
                                res.stats),  # fmt: skip
         "menu": MenuSystem(ui, res.intents, res.input, res.view, res.clock, doc, res.tool,

@@ -23,6 +23,7 @@ class Request(enum.Enum):
     OPEN = enum.auto()
     NEW = enum.auto()
     RACE = enum.auto()  # switch to the race on the current track
+    RACE_FROM_HERE = enum.auto()  # a test run from the editor's selected joint
     EDITOR = enum.auto()  # switch to the editor
     RESTART = enum.auto()  # restart the race
     PLACE_WORLD = enum.auto()  # place the ground and scenery for the track as it is now

@@ -154,7 +154,9 @@ class Records:
 class Race:
     def __init__(self, geom: TrackGeometry, laps: int | None = None,
                  countdown: float = COUNTDOWN, store: RecordStore | None = None,
-                 line: TrackLine | None = None):  # fmt: skip
+                 line: TrackLine | None = None, start_s: float = 0.0):  # fmt: skip
+        """start_s > 0: a test run from there (the editor's "race from here"): the gates
+        behind it are not asked for, and the first lap ends at the finish line."""
         self.closed = geom.closed
         self.line = line or TrackLine(geom.centerline())
         self.gates = make_gates(geom, self.line)
@@ -170,7 +172,10 @@ class Race:
         self.next_gate = 0
         self.splits: list[float] = []
         self.laps: list[Lap] = []
-        self.s = 0.0  # the car's progress
+        self.s = float(start_s)  # the car's progress
+        if start_s > 0.0:
+            self.next_gate = next(i for i, g in enumerate(self.gates)
+                                  if g.finish or g.s > start_s)  # fmt: skip
 
     # --- what the game shows ------------------------------------------------------------------
     @property

@@ -96,7 +96,7 @@ class RaceSim:
     def __init__(self, geom: TrackGeometry, *, laps: int | None = 1,
                  countdown: float = COUNTDOWN, autopilot: bool = False, boost: bool = False,
                  store: RecordStore | None = None, world: World | None = None,
-                 params: CarParams | None = None):  # fmt: skip
+                 params: CarParams | None = None, start_s: float = 0.0):  # fmt: skip
         if geom.length < CAR_LENGTH:
             raise TrackError(f"the track is {geom.length:.3g} m long, shorter than one car "
                              f"({CAR_LENGTH} m): nothing to race")  # fmt: skip
@@ -109,6 +109,7 @@ class RaceSim:
         self.boost = boost
         self.store = store
         self.params = params or CarParams()
+        self.start_s = float(start_s)  # > 0: a test run from there (see Race)
         self._world = world if world is not None else World(geom)
         self._pilot: Autopilot | None = None
         self.restart()
@@ -141,6 +142,12 @@ class RaceSim:
     @property
     def finished(self) -> bool:
         return self._race.finished
+
+    @property
+    def test_run(self) -> bool:
+        """A run from the middle of the track (the editor's "race from here"): its times are
+        not records, not ghosts and earn no medals."""
+        return self.start_s > 0.0
 
     @property
     def falls(self) -> int:
@@ -179,8 +186,9 @@ class RaceSim:
         """A new race on the same track: the car back on the start line, the countdown again,
         the best times kept."""
         self._race = Race(self.geom, laps=self.target_laps, countdown=self.countdown,
-                          store=self.store, line=self._world.line)  # fmt: skip
-        self._car = new_car(self._world, 0.0, self.params)
+                          store=self.store, line=self._world.line,
+                          start_s=self.start_s)  # fmt: skip
+        self._car = new_car(self._world, self.start_s, self.params)
         self._previous = self._car.copy()
         self._steps = self._falls = self._resets = 0
         self._records_error: str | None = None

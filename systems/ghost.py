@@ -72,7 +72,7 @@ class GhostSystem(esper.Processor):
             self._new_race(sim)
         if self.ui.modal:
             return
-        if not self.settings.ghost or self.ghost is None or sim.finished:
+        if not self.settings.ghost or self.ghost is None or sim.finished or sim.test_run:
             self._run = None
             self.view.hide()
             return
@@ -136,7 +136,7 @@ class GhostSystem(esper.Processor):
     def _lap_done(self, _event) -> None:
         sim = self.race.sim
         lap = sim.last_lap if sim is not None else None
-        if lap is None or self._hash is None or sim is not self._sim:
+        if lap is None or self._hash is None or sim is not self._sim or sim.test_run:
             return
         if self.ghost is not None and self.ghost.lap_time <= lap.time:
             return

@@ -37,6 +37,8 @@ class MedalSystem(esper.Processor):
             self._hash = content_hash(doc.track)
             state.medals = state.medal = None
             medals.ensure_author_time(doc.track)
+        if state.sim.test_run:  # a run from the middle of the track earns no medal
+            return
         if state.medals is None:
             author = self._author()
             if author is not None:
@@ -47,7 +49,7 @@ class MedalSystem(esper.Processor):
         return medals.author_time_of(self._hash) if self._hash else None
 
     def _lap_done(self, event) -> None:
-        if self.race.sim is not self._sim:
+        if self.race.sim is not self._sim or self._sim.test_run:
             return
         medal = medals.medal_for_time(self._author(), event.time)
         self.race.medal = medal.label if medal is not None else None

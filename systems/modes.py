@@ -15,7 +15,9 @@ from gforce.components.car import Car
 from gforce.document import OpenResult, SaveResult, new_track
 from gforce.events import Request, Requested
 from gforce.intents import Key, Quit, Resize
+from gforce.physics.trackline import joint_s
 from gforce.replay import SaveReplay, WatchReplay
+from gforce.sim import CAR_LENGTH
 from gforce.state import Mode
 
 from .ui import Dialog
@@ -28,10 +30,13 @@ FILE_KEYS = {("s", True): Request.SAVE, ("f5", False): Request.SAVE,
 
 
 class ModeSystem(esper.Processor):
-    def __init__(self, ui, intents, view, document, tool, bus, window=None, recovery=None):
+    def __init__(self, ui, intents, view, document, tool, bus, window=None, recovery=None,
+                 race_state=None):  # fmt: skip
         self.ui, self.intents, self.view = ui, intents, view
         self.document, self.tool, self.bus = document, tool, bus
         self.window, self.recovery = window, recovery
+        self.race_state = race_state  # RaceState: where a test run starts
+        self._editor_view: tuple | None = None  # the view to come back to after a test run
         self._title = ""
         bus.subscribe(Requested, lambda ev: self.handle(ev.request))
         ui.on_exit(Mode.EDITOR, self._leave_editor)
@@ -77,9 +82,12 @@ class ModeSystem(esper.Processor):
             self.bus.send(Requested(Request.EDITOR if ui.mode is Mode.RACE else Request.RACE))
 
     # --- requests -----------------------------------------------------------------------------
+        elif ev.key in ("tab", "f2") and ev.shift and ui.mode is Mode.EDITOR:
+            self.bus.send(Requested(Request.RACE_FROM_HERE))
     def handle(self, request: Request) -> None:
         handlers = {
-            Request.RACE: lambda: self.ui.switch(Mode.RACE),
+            Request.RACE: self.race,
+            Request.RACE_FROM_HERE: self.race_from_here,
             Request.EDITOR: lambda: self.ui.switch(Mode.EDITOR),
             Request.MENU: lambda: self.ui.switch(Mode.MENU),
             Request.RESTART: self.restart,
@@ -97,6 +105,34 @@ class ModeSystem(esper.Processor):
         """The race again from the start line (the race system starts it on entering)."""
         self.ui.switch(Mode.RACE)
 
+    def race(self) -> None:
+        """The whole track, from the start line."""
+        if self.race_state is not None:
+            self.race_state.test_from = None
+        self._editor_view = None
+        self.ui.switch(Mode.RACE)
+
+    def race_from_here(self) -> None:
+        """A test run from the selected joint (or the joint that starts the selected point's
+        segment); leaving the race comes back to this very editor view."""
+        track, geom = self.document.track, self.document.geometry
+        point = self.tool.selected
+        if point is None or self.race_state is None:
+            self.document.status.show("select a point to race from (Tab races the whole "
+                                      "track)", 4.0)  # fmt: skip
+            return
+        joint = next((seg[0] for seg in track.segments if point in seg[:-1]), point)
+        s = joint_s(geom, joint)
+        if s is None or (not geom.closed and s >= geom.length - CAR_LENGTH):
+            self.document.status.show("the track ends here: select an earlier point", 4.0)
+            return
+        orbit = self.view.orbit
+        self._editor_view = (orbit.target.copy(), orbit.distance, orbit.yaw, orbit.pitch)
+        self.race_state.test_from = s
+        self.ui.switch(Mode.RACE)
+        self.document.status.show(f"test run from point {joint}: no records are kept "
+                                  "(Tab: back to the editor)", 5.0)  # fmt: skip
+
     def _leave_editor(self) -> None:
         for event in self.tool.release():
             self.bus.send(event)
@@ -105,7 +141,13 @@ class ModeSystem(esper.Processor):
             self.document.autosave()  # leaving the editor writes the crash-recovery file
 
     def _look_at_car(self) -> None:
-        """Tab from the race: the editor looks over the car, the way it faces."""
+        """Tab from the race: the editor looks over the car, the way it faces; after a test run
+        ("race from here") it comes back to the view the run started from."""
+        if self._editor_view is not None:
+            orbit = self.view.orbit
+            target, orbit.distance, orbit.yaw, orbit.pitch = self._editor_view
+            orbit.target = target.copy()
+            return
         for _, car in esper.get_component(Car):
             orbit = self.view.orbit
             orbit.target = np.array(car.state.position, dtype=np.float64)

@@ -55,6 +55,7 @@ class RaceState:
     wrong_way_for: float = 0.0  # seconds the car has been driven backwards along the road
     medals: list[tuple[str, float]] | None = None  # (label, time): author, gold, silver, bronze
     medal: str | None = None  # the medal the last lap (or the sprint) earned
+    test_from: float | None = None  # a test run from this arc length ("race from here")
 
 
 def entity_chunks() -> list:
@@ -101,9 +102,12 @@ class RaceSystem(esper.Processor):
         """(Re)start the race from the start line with a 3-2-1 countdown."""
         self._start_pending = False
         doc, state = self.document, self.state
+        test_from = state.test_from or 0.0  # a test run keeps no records
+        store = None if test_from > 0.0 else RecordStore(doc.track)
         try:
             sim = RaceSim(doc.geometry, laps=None, autopilot=self.settings.autopilot,
-                          boost=True, store=RecordStore(doc.track), world=self.world())  # fmt: skip
+                          boost=True, store=store, world=self.world(),
+                          start_s=test_from)  # fmt: skip
         except TrackError as err:
             doc.status.show(f"cannot race this track: {err}", 8.0)
             state.sim = None
