@@ -1,7 +1,9 @@
 """Sound: decides what plays, how loud and at what pitch; the audio backend plays it.
 
 Every frame the engine follows the car (gforce.audio.engine: pitch from speed and load, volume
-from load and boost), the boost's rush and the wall scrape follow the car's state, and the
+from load and boost), the boost's rush and the wall scrape follow the car's state, the tyres
+roll with the sound of the surface under the car (louder with speed, silent in the air, a
+short crossfade where the surface changes), and the
 one-shots heard since the last frame play: countdown beeps, checkpoint / lap / best-lap chimes,
 wall hits and landings scaled by impact, the boost whoosh, the overheat warning, a reset, and
 menu clicks. Volumes are the player's (master × engine or effects; mute silences all) and apply
@@ -38,6 +40,8 @@ MIN_LANDING, FULL_LANDING = 1.5, 12.0  # m/s into the road
 HIT_GAP = 0.08  # s between two hit sounds, unless the later is harder
 LOAD_ACCEL = 4.0  # m/s² of acceleration that counts as full throttle (for the autopilot)
 SCRAPE_SPEED, FULL_SCRAPE = 3.0, 45.0  # m/s along a wall
+ROLL_SPEED, FULL_ROLL = 1.0, 60.0  # m/s: the tyres are heard from ROLL_SPEED, fully at FULL_ROLL
+SURFACE_LAG = 0.08  # s: one surface's tyre sound fades into the next this fast
 LOOP_LAG = 0.05  # s: boost and scrape fade in and out this fast
 CHANGE = 1.0 / 256.0  # a loop's volume is sent again only after a change this big
 VOLUMES = {  # the one-shots' own loudness
@@ -56,6 +60,7 @@ class SoundSystem(esper.Processor):
         self._pending: list[tuple[str, float]] = []  # one-shots since the last frame
         self._sent: dict[str, float] = {}  # each loop's volume as last sent
         self._boost = self._scrape = 0.0
+        self._tyres = dict.fromkeys(synth.TYRE_LOOPS, 0.0)  # each surface's tyre loop level
         self._race = None  # the race the countdown beeps were started for
         self._speed = 0.0
         self._boosting = False
@@ -117,6 +122,8 @@ class SoundSystem(esper.Processor):
             self._loop(name, volume * engine)
         self._loop("boost_loop", self._boost * effects)
         self._loop("scrape_loop", self._scrape * effects)
+        for surface, level in self._tyres.items():
+            self._loop(synth.TYRE_LOOPS[surface], level * effects)
         self._menu_clicks()
         pending, self._pending = self._pending, []
         for name, volume in pending:
@@ -131,6 +138,7 @@ class SoundSystem(esper.Processor):
             self.engine.update(dt, self.engine.pitch, 0.0)
             self._boost = follow(self._boost, 0.0, dt, LOOP_LAG)
             self._scrape = follow(self._scrape, 0.0, dt, LOOP_LAG)
+            self._roll(dt, None, 0.0)
             return
         if sim.race is not self._race:  # a new race: its countdown shows 3 from the start
             self._race = sim.race
@@ -150,6 +158,15 @@ class SoundSystem(esper.Processor):
         scraping = car.wall_contact and car.on_track and speed >= SCRAPE_SPEED
         level = min(1.0, 0.2 + 0.8 * speed / FULL_SCRAPE) if scraping else 0.0
         self._scrape = follow(self._scrape, level, dt, LOOP_LAG)
+        self._roll(dt, car.surface if car.on_track else None, speed)
+
+    def _roll(self, dt: float, surface: str | None, speed: float) -> None:
+        """The tyre loop of `surface` (None: off the road) follows the speed; the others fade."""
+        level = 0.0
+        if speed >= ROLL_SPEED:
+            level = min(1.0, 0.25 + 0.75 * (speed - ROLL_SPEED) / (FULL_ROLL - ROLL_SPEED))
+        for name, now in self._tyres.items():
+            self._tyres[name] = follow(now, level if name == surface else 0.0, dt, SURFACE_LAG)
 
     @staticmethod
     def _throttle() -> float:

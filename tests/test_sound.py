@@ -46,7 +46,7 @@ class Rig:
         self.bus, self.clock, self.settings = EventBus(), Clock(), Settings()
         self.ui = Ui(Mode.RACE)
         self.car = SimpleNamespace(speed=speed, boosting=False, wall_contact=False,
-                                   on_track=True)  # fmt: skip
+                                   on_track=True, surface="asphalt")  # fmt: skip
         self.race = SimpleNamespace(phase=RacePhase.RACING, best=None)
         self.audio = RecordingBackend()
         self.sound = SoundSystem(self.ui, self.clock, RaceState(sim=SimpleNamespace(

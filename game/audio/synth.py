@@ -8,6 +8,10 @@ and end on short ramps, for the same reason.
 The engine is one timbre rendered at several fixed pitches (ENGINE_PITCHES); the sound system
 glides between neighbouring layers (gforce.audio.engine), so its pitch moves continuously
 while every layer loops on without a restart.
+
+The tyres have one loop per road surface (TYRE_LOOPS): asphalt's low road roar, concrete's
+brighter hum with the knock of slab joints, dirt's gravel crunch, ice's faint hiss and
+crackle, and the electric buzz of a boost pad.
 """
 
 from __future__ import annotations
@@ -30,7 +34,9 @@ ENGINE_PITCHES: tuple[float, ...] = tuple(
     for i in range(ENGINE_LAYERS)
 )  # fmt: skip
 ENGINE_LOOPS = tuple(f"engine{i}" for i in range(ENGINE_LAYERS))
-LOOPS = (*ENGINE_LOOPS, "boost_loop", "scrape_loop")
+SURFACE_NAMES = ("asphalt", "concrete", "dirt", "ice", "boost")  # gforce.track.model.SURFACES
+TYRE_LOOPS = {name: f"tyres_{name}" for name in SURFACE_NAMES}
+LOOPS = (*ENGINE_LOOPS, "boost_loop", "scrape_loop", *TYRE_LOOPS.values())
 ONE_SHOTS = ("beep", "beep_go", "checkpoint", "lap", "best_lap", "hit_soft", "hit_hard", "land",
              "boost", "reset", "overheat", "click", "confirm")  # fmt: skip
 RAMP_SECONDS = 0.004  # fade in and out of every one-shot
@@ -54,6 +60,8 @@ def sound_bank(rate: int = RATE) -> dict[str, Sound]:
     grit = 0.55 + 0.45 * _level(_noise_loop(rate, 6.0, 40.0, 0.0, rng), 1.0)  # rough contact
     scrape = _noise_loop(rate, 1200.0, 7000.0, -0.3, rng) * grit
     bank["scrape_loop"] = Sound(_level(scrape, 0.16), loop=True)
+    for name, samples in tyre_loops(rate, rng).items():
+        bank[TYRE_LOOPS[name]] = Sound(samples, loop=True)
     shots = {
         "beep": _tones(rate, 0.16, [(0.0, 784.0, 1.0)], decay=0.06),
         "beep_go": _tones(rate, 0.55, [(0.0, 1568.0, 1.0)], decay=0.25),
@@ -111,6 +119,30 @@ def _noise_loop(rate: int, lo: float, hi: float, tilt: float,
     spectrum[band] = (rng.standard_normal(count) + 1j * rng.standard_normal(count)) \
         * freqs[band] ** tilt  # fmt: skip
     return np.fft.irfft(spectrum, n)
+
+
+def tyre_loops(rate: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """One loop of rolling noise per surface name: what the tyres sound like on it."""
+    n = int(rate * LOOP_SECONDS)
+    t = np.arange(n) / rate
+    roar = _noise_loop(rate, 60.0, 1400.0, -0.9, rng)
+    # Concrete: a brighter hum, and a slab joint knocking under the wheels 4 times a loop.
+    knock = np.exp(-np.mod(t, 0.25) / 0.018)
+    concrete = _level(_noise_loop(rate, 120.0, 3000.0, -0.6, rng), 1.0) * (0.75 + 0.9 * knock)
+    # Dirt: a low rumble and gravel, its grit tumbling 20 to 90 times a second.
+    grit = np.maximum(0.0, _level(_noise_loop(rate, 20.0, 90.0, 0.0, rng), 1.0))
+    gravel = _level(_noise_loop(rate, 500.0, 7000.0, -0.4, rng), 1.0) * (0.3 + grit)
+    dirt = _level(_noise_loop(rate, 40.0, 400.0, -0.8, rng), 1.0) + 0.8 * _level(gravel, 1.0)
+    # Ice: hardly any contact noise, a thin hiss with a sparse crackle.
+    crackle = _level(_band_noise(n, rate, 3000.0, 9000.0, rng), 1.0) \
+        * (rng.random(n) < 0.0015)  # fmt: skip
+    ice = _level(_noise_loop(rate, 2500.0, 9000.0, -0.3, rng), 1.0) + 2.5 * crackle
+    # Boost pad: a mains-like electric buzz (whole-hertz harmonics, so it loops) and shimmer.
+    buzz = sum(np.sin(2.0 * math.pi * 120.0 * k * t) / k for k in range(1, 12))
+    boost = _level(buzz, 1.0) + 0.4 * _level(_noise_loop(rate, 4000.0, 10000.0, 0.0, rng), 1.0)
+    return {"asphalt": _level(roar, 0.12), "concrete": _level(concrete, 0.11),
+            "dirt": _level(dirt, 0.14), "ice": _level(ice, 0.05),
+            "boost": _level(boost, 0.1)}  # fmt: skip
 
 
 # --- one-shots ----------------------------------------------------------------------------------
