@@ -5,6 +5,12 @@
 so an edit costs the edited segments, not the whole track. A full build and any sequence of
 incremental rebuilds give the same result: the frames are a function of the track alone.
 
+The cross-section is the flat road while every point of the track keeps the flat road and the
+version-1 walls (the version-1 mesh, exactly), and the curled profile (profile.py) at every
+sample of every segment as soon as one point curls or changes a wall: rings of one track all
+share one layout so they connect. The first such edit (and the last one undone) re-sweeps every
+segment once; the frames do not change.
+
 Both refuse a track they cannot build with a one-line `TrackError`: over the geometry budget
 (budget.py, checked before any heavy work), breaking a geometry rule (rules.py, checked on
 every segment that was rebuilt), a cusp, or a circuit that comes back upside down. A refused
@@ -21,9 +27,10 @@ import numpy as np
 
 from . import budget, frames, rules
 from .chunks import Chunk, make_chunks
-from .model import Track, TrackError
-from .sampling import SegmentPlan, SegmentSamples, evaluate_plan, plan_segment
-from .sweep import Mesh, sweep
+from .model import DEFAULT_WALLS, Track, TrackError
+from .profile import Layout
+from .sampling import SegmentPlan, SegmentSamples, curls, evaluate_plan, plan_segment
+from .sweep import ARC, FLAT, Mesh, sweep
 
 
 @dataclass
@@ -42,6 +49,8 @@ class SegmentGeometry:
     caps: tuple[bool, bool] = (False, False)  # end caps in its mesh: (start, end)
     chord: float = 0.0  # first to last control point: the budget's lower bound of its length
     intervals: int = 0  # sample intervals, for the budget
+    curled: bool = False  # its control values leave the flat road or the version-1 walls
+    layout: Layout | None = None  # the cross-section its mesh was swept with
 
 
 @dataclass
@@ -56,6 +65,8 @@ class Centerline:
     roll: np.ndarray  # degrees
     width: np.ndarray
     segment: np.ndarray
+    curl: np.ndarray  # degrees
+    walls: np.ndarray  # (n, 2) left, right wall heights, metres
 
 
 class TrackGeometry:
@@ -121,6 +132,11 @@ class TrackGeometry:
             for j in (k, k + 1):  # joint j sits between segment j-1 and segment j
                 touched = self._fix_joint(j)
                 frame_dirty.update(touched)
+        layout = self._layout()
+        stale = {k for k, g in enumerate(self.segments)
+                 if g.layout is not None and g.layout is not layout}  # fmt: skip
+        if stale:  # the track started or stopped curling: every segment gets the other profile
+            return self._solve_all(frame_dirty | stale)
         new_steep = self._joint_steepness()
         steep = old_steep | new_steep
         windows = self._windows(frame_dirty, steep)
@@ -132,7 +148,7 @@ class TrackGeometry:
                 return self._solve_all(frame_dirty | changed)
             changed.update(window)
         for k in sorted(changed):
-            self._sweep(k)
+            self._sweep(k, layout)
         self._check_rules(changed)
         return changed
 
@@ -143,10 +159,12 @@ class TrackGeometry:
         for k, g in enumerate(self.segments):
             end = None if keep_last[k] else -1
             sm = g.samples
+            curl, walls = _cross_section(sm)
             parts.append((sm.s[:end] + g.s_start, sm.position[:end], sm.tangent[:end],
                           g.up[:end], g.right[:end], np.degrees(sm.roll[:end]), sm.width[:end],
-                          np.full(len(sm.s[:end]), k)))  # fmt: skip
-        cols = [np.concatenate([p[i] for p in parts]) for i in range(8)]
+                          np.full(len(sm.s[:end]), k), np.degrees(curl[:end]),
+                          walls[:end]))  # fmt: skip
+        cols = [np.concatenate([p[i] for p in parts]) for i in range(10)]
         return Centerline(self.closed, self.length, *cols)
 
     def mesh(self) -> Mesh:
@@ -190,7 +208,11 @@ class TrackGeometry:
         samples = evaluate_plan(plan)
         return SegmentGeometry(samples, samples.tangent[0].copy(), samples.tangent[-1].copy(),
                                key=plan.ctrl.tobytes(), chord=plan.chord,
-                               intervals=plan.intervals)  # fmt: skip
+                               intervals=plan.intervals, curled=curls(plan.ctrl))  # fmt: skip
+
+    def _layout(self) -> Layout:
+        """The track's cross-section layout: curled as soon as one segment curls."""
+        return ARC if any(g.curled for g in self.segments) else FLAT
 
     def _own(self, k: int) -> SegmentGeometry:
         """Segment k, safe to modify: a segment the geometry had before this rebuild is
@@ -362,9 +384,11 @@ class TrackGeometry:
         else:
             base_right, signs, _ = frames.base_frames(tangent, pos, 1)
         changed = set(must_sweep) | self._store(window, base_right, signs, tangent, roll)
-        changed |= {k for k, g in enumerate(self.segments) if g.mesh is None}
+        layout = self._layout()
+        changed |= {k for k, g in enumerate(self.segments)
+                    if g.mesh is None or g.layout is not layout}  # fmt: skip
         for k in sorted(changed):
-            self._sweep(k)
+            self._sweep(k, layout)
         self._check_rules(changed)
         return changed
 
@@ -399,18 +423,28 @@ class TrackGeometry:
     def _caps(self, k: int) -> tuple[bool, bool]:
         return (not self.closed and k == 0, not self.closed and k == len(self.segments) - 1)
 
-    def _sweep(self, k: int) -> None:
+    def _sweep(self, k: int, layout: Layout) -> None:
         g = self._own(k)
         sm = g.samples
         g.caps = self._caps(k)
-        g.mesh, g.rings = sweep(sm.position, g.right, g.up, sm.width, sm.s, *g.caps)
-        g.chunks = make_chunks(k, g.rings, sm.s, sm.width)
+        section = _cross_section(sm) if layout is ARC else (None, None)
+        g.mesh, g.rings = sweep(sm.position, g.right, g.up, sm.width, sm.s, *g.caps, *section)
+        g.layout = layout
+        g.chunks = make_chunks(k, g.rings, sm.s, sm.width, layout)
 
     def _update_offsets(self) -> None:
         lengths = np.array([g.samples.length for g in self.segments])
         starts = np.concatenate(([0.0], np.cumsum(lengths)[:-1]))
         for g, s0 in zip(self.segments, starts.tolist(), strict=True):
             g.s_start = s0
+
+
+def _cross_section(sm: SegmentSamples) -> tuple[np.ndarray, np.ndarray]:
+    """(curl radians (n,), walls (n, 2)) of the samples; a flat segment's are the defaults."""
+    if sm.curl is not None:
+        return sm.curl, sm.walls
+    n = len(sm.t)
+    return np.zeros(n), np.broadcast_to(np.array(DEFAULT_WALLS, dtype=float), (n, 2))
 
 
 _NO_SAMPLES = SegmentSamples(*(np.zeros((0, 3)) for _ in range(6)), length=0.0)

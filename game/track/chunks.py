@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .sweep import EDGE_KIND, TRIS_PER_INTERVAL
+from .profile import Layout
+from .sweep import FLAT
 from .vec import cross, norm
 
 
@@ -17,8 +18,9 @@ class SegmentTriangles:
     interval, per profile edge: (A, B, B') and (A, B', A')), made on first use: the editor
     rebuilds segments many times a second and never tests collisions, the race does."""
 
-    def __init__(self, rings: np.ndarray):
+    def __init__(self, rings: np.ndarray, layout: Layout = FLAT):
         self.rings = rings
+        self.layout = layout
         self._arrays: tuple[np.ndarray, ...] | None = None
 
     def arrays(self) -> tuple[np.ndarray, ...]:
@@ -31,8 +33,9 @@ class SegmentTriangles:
             c = np.stack((b_n, a_n), axis=2).reshape(-1, 3)
             nrm = cross(b - a, c - a)
             nrm /= np.maximum(norm(nrm), 1e-300)[:, None]
-            kind = np.tile(_STRIP_KIND, len(rings) - 1)
-            self._arrays = (a, b, c, nrm, kind)
+            kind = np.tile(self.layout.strip_kind, len(rings) - 1)
+            drive = np.tile(self.layout.strip_drive, len(rings) - 1)
+            self._arrays = (a, b, c, nrm, kind, drive)
         return self._arrays
 
 
@@ -69,17 +72,24 @@ class Chunk:
         return self._part(3)
 
     @property
-    def kind(self) -> np.ndarray:  # (T,) int8: sweep.ROAD, WALL or UNDERSIDE
+    def kind(self) -> np.ndarray:  # (T,) int8: sweep.ROAD (the driving surface), WALL, UNDERSIDE
         return self._part(4)
 
+    @property
+    def drive(self) -> np.ndarray:  # (T,) bool: what a car on the road touches (road, inner walls)
+        return self._part(5)
 
-_STRIP_KIND = np.repeat(EDGE_KIND, 2)
+    @property
+    def tris_per_interval(self) -> int:  # triangles per sample interval, by its profile
+        return self.triangles.layout.tris_per_interval
 
 
-def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarray) -> list[Chunk]:
-    """Cut one segment's swept rings (n, RING, 3) into chunks about one width long."""
+def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarray,
+                layout: Layout = FLAT) -> list[Chunk]:  # fmt: skip
+    """Cut one segment's swept rings (n, layout.ring, 3) into chunks about one width long."""
     n = len(rings)
-    triangles = SegmentTriangles(rings)
+    triangles = SegmentTriangles(rings, layout)
+    per_interval = layout.tris_per_interval
     # Chunk coordinate: arc length measured in track widths; one chunk per unit, rounded.
     w_mid = 0.5 * (width[1:] + width[:-1])
     c = np.concatenate(([0.0], np.cumsum(np.diff(s) / w_mid)))
@@ -88,7 +98,7 @@ def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarra
         flat = rings.reshape(-1, 3)
         lo, hi = flat.min(axis=0), flat.max(axis=0)
         return [Chunk(segment=segment, first_ring=0, last_ring=n - 1, tri_start=0,
-                      tri_count=(n - 1) * TRIS_PER_INTERVAL, center=0.5 * (lo + hi),
+                      tri_count=(n - 1) * per_interval, center=0.5 * (lo + hi),
                       radius=float(0.5 * np.sqrt(((hi - lo) ** 2).sum())), s0=float(s[0]),
                       s1=float(s[-1]), triangles=triangles)]  # fmt: skip
     mid = 0.5 * (c[1:] + c[:-1])
@@ -105,7 +115,7 @@ def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarra
     radii = 0.5 * norm(hi - lo)
     out = []
     for j, (i0, i1) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
-        t0, t1 = i0 * TRIS_PER_INTERVAL, i1 * TRIS_PER_INTERVAL
+        t0, t1 = i0 * per_interval, i1 * per_interval
         out.append(Chunk(
             segment=segment, first_ring=i0, last_ring=i1, tri_start=t0, tri_count=t1 - t0,
             center=centers[j], radius=float(radii[j]), s0=float(s[i0]), s1=float(s[i1]),

@@ -1,10 +1,11 @@
 """Adaptive sampling of one segment by length and curvature.
 
 Two passes. `plan_segment` measures the curve on a cached fine grid (length, curvature, roll
-rate) and places the sample parameters so that each interval covers at most 2 m and at most a
-few degrees of turning of the frame: cheap, and it gives the exact length and sample count,
-which the geometry budget checks before anything else is done. `evaluate_plan` then evaluates
-the curve exactly at those parameters.
+rate, curl rate) and places the sample parameters so that each interval covers at most 2 m, at
+most a few degrees of turning of the frame and at most a few degrees of change of the curl (a
+road curling into a tube gets its samples where it curls): cheap, and it gives the exact
+length and sample count, which the geometry budget checks before anything else is done.
+`evaluate_plan` then evaluates the curve exactly at those parameters.
 """
 
 from __future__ import annotations
@@ -14,11 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bezier import LATTICE, end_directions, evaluate_lattice, fine_basis
-from .model import TrackError
+from .model import COL_CURL, COL_WALL_L, COL_WALL_R, DEFAULT_WALLS, MAX_CURL, MAX_WALL, TrackError
 from .vec import cross, norm
 
 MAX_SPACING = 1.8  # metres; samples may be 2 m apart, the margin absorbs the fine grid's error
 TURN_STEP = np.radians(4.0)  # frame turning per interval
+CURL_STEP = np.radians(6.0)  # change of the cross-section's curl per interval
 MIN_SPACING = 0.05  # metres: at most 20 samples a metre, even at very tight spots
 CUSP_SPEED = 1e-7  # |dP/dt| relative to the control polygon length
 
@@ -32,6 +34,17 @@ class SegmentSamples:
     width: np.ndarray  # (n,)
     s: np.ndarray  # (n,) arc length from the segment start
     length: float
+    curl: np.ndarray | None = None  # (n,) radians; None: a flat road at every sample
+    walls: np.ndarray | None = None  # (n, 2) left, right wall heights; None with curl None
+
+
+def curls(ctrl: np.ndarray) -> bool:
+    """Does a segment's cross-section differ from the flat road with version-1 walls?"""
+    if ctrl.shape[1] <= COL_WALL_R:
+        return False
+    return bool((ctrl[:, COL_CURL] != 0.0).any()
+                or (ctrl[:, COL_WALL_L] != DEFAULT_WALLS[0]).any()
+                or (ctrl[:, COL_WALL_R] != DEFAULT_WALLS[1]).any())  # fmt: skip
 
 
 @dataclass
@@ -62,7 +75,8 @@ def _fine_count(polygon_length: float) -> int:
 
 
 def sample_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentSamples:
-    """Samples of one segment; ctrl is (order, 5): x, y, z, roll (degrees), width."""
+    """Samples of one segment; ctrl is (order, 5): x, y, z, roll (degrees), width, or (order, 8)
+    with curl (degrees) and the wall heights too."""
     return evaluate_plan(plan_segment(ctrl, where))
 
 
@@ -95,12 +109,17 @@ def plan_segment(ctrl: np.ndarray, where: str = "segment") -> SegmentPlan:
     turning = np.abs(np.radians(d1[:, 3])) / safe  # roll rate
     if order > 2:  # a straight segment has no curvature
         turning += norm(cross(dp, b2 @ pos)) / safe**3
+    curling = None
+    if ctrl.shape[1] > COL_CURL and (ctrl[:, COL_CURL] != ctrl[0, COL_CURL]).any():
+        curling = np.abs(np.radians(d1[:, COL_CURL])) / safe  # curl rate, per metre
     # Samples snap to the parameter lattice afterwards, which can stretch an interval by one
     # lattice step (speed / LATTICE metres): plan that much closer where the curve is fast.
     # (A curve so long and uneven that a lattice step is most of 2 m is left to the spacing
     # rule and the length budget, which say so in their words.)
     lattice_step = np.minimum(speed / LATTICE, MAX_SPACING / 2)
     density = np.maximum(1.0 / (MAX_SPACING - lattice_step), turning / TURN_STEP)
+    if curling is not None:
+        density = np.maximum(density, curling / CURL_STEP)
     density = np.minimum(density, 1.0 / MIN_SPACING)
     phi = np.concatenate(([0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(s_f))))
     n_int = max(1, int(np.ceil(phi[-1])))
@@ -124,6 +143,9 @@ def _plan_straight(ctrl: np.ndarray, where: str, length: float) -> SegmentPlan:
     turning = abs(np.radians(ctrl[1, 3] - ctrl[0, 3])) / length  # roll rate, per metre
     lattice_step = min(length / LATTICE, MAX_SPACING / 2)
     density = max(1.0 / (MAX_SPACING - lattice_step), turning / TURN_STEP)
+    if ctrl.shape[1] > COL_CURL:
+        curling = abs(np.radians(ctrl[1, COL_CURL] - ctrl[0, COL_CURL])) / length
+        density = max(density, curling / CURL_STEP)
     density = min(density, 1.0 / MIN_SPACING)
     n_int = min(max(1, int(np.ceil(density * length))), LATTICE)
     index = np.unique(np.rint(np.linspace(0.0, 1.0, n_int + 1) * LATTICE).astype(np.intp))
@@ -151,6 +173,10 @@ def evaluate_plan(plan: SegmentPlan) -> SegmentSamples:
         if not ok[-1]:
             tangent[-1] = last
     s = np.interp(t, plan.t_fine, plan.s_fine)
+    curl = walls = None
+    if curls(ctrl):  # the Bezier weights keep them in range; clipped against rounding
+        curl = np.radians(np.clip(values[:, COL_CURL], 0.0, MAX_CURL))
+        walls = np.clip(values[:, COL_WALL_L : COL_WALL_R + 1], 0.0, MAX_WALL)
     return SegmentSamples(
         t=t,
         position=values[:, :3],
@@ -159,4 +185,6 @@ def evaluate_plan(plan: SegmentPlan) -> SegmentSamples:
         width=values[:, 4],
         s=s,
         length=plan.length,
+        curl=curl,
+        walls=walls,
     )

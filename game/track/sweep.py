@@ -5,6 +5,10 @@ each side (inner face, top, outer face) and the underside. Road vertices sit on 
 road, so the road stretches with the width; wall vertices are *offset* from the road edges, so
 walls move with the width but keep their shape. Every profile edge has its own two vertices,
 which makes normals hard at the profile's corners and smooth along the track.
+
+A track whose points all keep the flat road and the version-1 walls is swept with the flat
+profile below (FLAT: one road face, 8 edges); any other track with the curled profile of
+profile.py (ARC) at every sample, so rings of any curl, wall height and transition connect.
 """
 
 from __future__ import annotations
@@ -13,11 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-WALL_HEIGHT = 1.0
-WALL_THICKNESS = 0.6
-DECK_DEPTH = 0.6
+from . import profile
+from .profile import CAP, DECK_DEPTH, ROAD, UNDERSIDE, WALL, WALL_THICKNESS, Layout
 
-ROAD, WALL, UNDERSIDE, CAP = 0, 1, 2, 3
+WALL_HEIGHT = 1.0
+ARC = profile.ARC
 
 # Corners: (side of the road they follow, offset from that edge, height above the road).
 _CORNERS = np.array(
@@ -59,14 +63,9 @@ def _build_profile():
 PROFILE_SIDE, PROFILE_OFFSET, PROFILE_Y, PROFILE_NORMAL, PROFILE_U, PROFILE_KIND = _build_profile()
 RING = len(PROFILE_SIDE)  # vertices per cross-section
 EDGE_KIND = np.array([k for _, _, k in _EDGES], dtype=np.int8)
-TRIS_PER_INTERVAL = 2 * len(_EDGES)
-
-# Two triangles per profile edge between ring i and ring i+1, outward (counter-clockwise).
-_e = np.arange(len(_EDGES))
-_A, _B = 2 * _e, 2 * _e + 1
-_STRIP = np.stack(
-    (np.stack((_A, _B, _B + RING), 1), np.stack((_A, _B + RING, _A + RING), 1)), 1
-).reshape(-1, 3)
+# the road and both walls' inner faces (edges 0, 1 and 7) are what a car on the road touches
+FLAT = Layout("flat", EDGE_KIND, (0, 1, 7))
+TRIS_PER_INTERVAL = FLAT.tris_per_interval  # of the flat profile; ARC.tris_per_interval curled
 
 # End caps: the profile polygon split into triangles (it is not convex: a U with a slab).
 _CAP_TRIS = np.array([(1, 2, 3), (1, 3, 4), (0, 1, 4), (0, 4, 5), (0, 5, 6), (0, 6, 7)])
@@ -119,22 +118,28 @@ def ring_positions(position, right, up, width) -> np.ndarray:
     )
 
 
-_template = {"intervals": 0, "indices": np.zeros((0, 3), np.uint32)}
+_templates: dict[str, tuple[int, np.ndarray]] = {}
 
 
-def strip_indices(intervals: int) -> np.ndarray:
+def strip_indices(intervals: int, layout: Layout = FLAT) -> np.ndarray:
     """Triangle indices of a run of `intervals` ring intervals: a slice of a cached template."""
-    if intervals > _template["intervals"]:
-        size = max(intervals, 2 * _template["intervals"], 256)
-        _template["indices"] = ((np.arange(size, dtype=np.uint32) * RING)[:, None, None]
-                                + _STRIP[None].astype(np.uint32)).reshape(-1, 3)  # fmt: skip
-        _template["intervals"] = size
-        _template["indices"].setflags(write=False)  # shared by every segment's mesh
-    return _template["indices"][: intervals * TRIS_PER_INTERVAL]
+    have, indices = _templates.get(layout.name, (0, None))
+    if intervals > have:
+        size = max(intervals, 2 * have, 256)
+        indices = ((np.arange(size, dtype=np.uint32) * layout.ring)[:, None, None]
+                   + layout.strip[None].astype(np.uint32)).reshape(-1, 3)  # fmt: skip
+        indices.setflags(write=False)  # shared by every segment's mesh
+        _templates[layout.name] = (size, indices)
+    return indices[: intervals * layout.tris_per_interval]
 
 
-def sweep(position, right, up, width, s, cap_start=False, cap_end=False):
-    """Mesh of one run of cross-sections, and its float64 ring positions (for collision)."""
+def sweep(position, right, up, width, s, cap_start=False, cap_end=False, curl=None, walls=None):
+    """Mesh of one run of cross-sections, and its float64 ring positions (for collision).
+
+    curl (n,) radians and walls (n, 2) metres give the curled profile; without them the flat
+    one (the version-1 road, exactly as it always was)."""
+    if curl is not None:
+        return _sweep_arc(position, right, up, width, s, cap_start, cap_end, curl, walls)
     n = len(position)
     rings = ring_positions(position, right, up, width)
     normals = (
@@ -178,3 +183,46 @@ def sweep(position, right, up, width, s, cap_start=False, cap_end=False):
 def _corner_positions(position, right, up, width) -> np.ndarray:
     x = _CORNERS[:, 0] * 0.5 * width + _CORNERS[:, 1]
     return position[None] + x[:, None] * right[None] + _CORNERS[:, 2, None] * up[None]
+
+
+def _sweep_arc(position, right, up, width, s, cap_start, cap_end, curl, walls):
+    """The curled profile (profile.py) swept along the samples: same layout rules as the flat
+    one (each profile edge its own two vertices, strip triangles, optional end caps)."""
+    n = len(position)
+    xy, nrm2, u = profile.section(width, curl, walls)
+    ring2 = profile.ring_xy(xy)  # (n, RING, 2)
+    rings = (position[:, None, :] + ring2[:, :, 0, None] * right[:, None, :]
+             + ring2[:, :, 1, None] * up[:, None, :])  # fmt: skip
+    normals = nrm2[:, :, 0, None] * right[:, None, :] + nrm2[:, :, 1, None] * up[:, None, :]
+    ring = ARC.ring
+    uv = np.empty((n, ring, 2), np.float32)
+    uv[:, :, 0] = u[None, :]
+    uv[:, :, 1] = s[:, None]
+    parts = [(rings.reshape(-1, 3), normals.reshape(-1, 3), uv.reshape(-1, 2),
+              np.tile(profile.RING_KIND, n), strip_indices(n - 1, ARC))]  # fmt: skip
+    count = n * ring
+    span = width + 2.0 * WALL_THICKNESS
+    for enabled, i, tris, sign in ((cap_start, 0, profile.CAP_TRIS_BACK, -1.0),
+                                   (cap_end, n - 1, profile.CAP_TRIS_FRONT, 1.0)):  # fmt: skip
+        if not enabled:
+            continue
+        corners = xy[i]
+        corner_pos = (position[i][None] + corners[:, 0, None] * right[i][None]
+                      + corners[:, 1, None] * up[i][None])  # fmt: skip
+        tangent = np.cross(up[i], right[i])
+        parts.append((
+            corner_pos,
+            np.broadcast_to(sign * tangent, corner_pos.shape),
+            np.column_stack((corners[:, 0] / span[i] + 0.5, np.full(len(corners), s[i]))),
+            np.full(len(corners), CAP, dtype=np.uint8),
+            (tris + count).astype(np.uint32),
+        ))  # fmt: skip
+        count += len(corners)
+    mesh = Mesh(
+        np.concatenate([p[0] for p in parts]).astype(np.float32),
+        np.concatenate([p[1] for p in parts]).astype(np.float32),
+        np.concatenate([p[2] for p in parts]).astype(np.float32),
+        np.concatenate([p[3] for p in parts]).astype(np.uint8),
+        np.concatenate([p[4] for p in parts]).astype(np.uint32),
+    )
+    return mesh, rings
