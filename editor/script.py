@@ -146,12 +146,9 @@ def _delete(track: Track, o: dict) -> Command:
 def _piece(track: Track, o: dict) -> Command:
     from .pieces import InsertPiece  # the piece geometry is only loaded by scripts that use it
 
-    kind, at = _text(o["kind"], "kind"), _point(track, o, "at")
-    side = _text(o.get("side", "right"), "side")
-    if side not in ("left", "right"):
-        raise _Bad(f'"side" must be "left" or "right", got {_show(side)}')
-    params = {k: _number(v, k) for k, v in o.items() if k not in ("cmd", "kind", "at", "side")}
-    return InsertPiece(kind, at, params, side)
+    # The piece itself judges its kind, side and parameters (names, types, ranges).
+    params = {k: v for k, v in o.items() if k not in ("cmd", "kind", "at", "side")}
+    return InsertPiece(o["kind"], _point(track, o, "at"), params, o.get("side", "right"))
 
 
 def _checkpoint(track: Track, o: dict) -> Command:

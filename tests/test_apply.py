@@ -13,7 +13,9 @@ from hypothesis import strategies as st
 
 from gforce import cli
 from gforce.document import TrackDocument, new_track
+from gforce.drive import run_drive
 from gforce.editor import commands as c
+from gforce.editor.pieces import InsertPiece
 from gforce.editor.script import ScriptError, ScriptRunner
 from gforce.events import EventBus
 from gforce.intents import Key
@@ -69,6 +71,10 @@ COMMANDS = {
                           lambda t: c.AppendSegment((260.0, 0.0, 260.0), order=4)),
     "delete": ({"cmd": "delete", "point": 5}, lambda t: c.DeletePoint(5)),
     "checkpoint": ({"cmd": "checkpoint", "joint": 3}, lambda t: c.ToggleCheckpoint(3)),
+    "piece": ({"cmd": "piece", "kind": "hairpin", "at": -1, "radius": 30, "side": "left"},
+              lambda t: InsertPiece("hairpin", 6, {"radius": 30}, "left")),
+    "piece inside the track": ({"cmd": "piece", "kind": "s-bend", "at": 3},
+                               lambda t: InsertPiece("s-bend", 3, {}, "right")),
     "curl": ({"cmd": "curl", "point": 2, "deg": 90}, lambda t: c.SetCurl(t, 2, 90.0)),
     "walls": ({"cmd": "walls", "point": 4, "m": [2, 0.5]},
               lambda t: c.SetWalls(t, 4, (2.0, 0.5))),
@@ -152,6 +158,14 @@ REFUSALS = {
     "width out of range": ({"cmd": "width", "point": 1, "m": 500}, "the width must be 1 to 200 m"),
     "refused geometry": ({"cmd": "move", "point": 5, "to": [100, 0, -20]}, "refused: segments[1]"),
     "refused close": ({"cmd": "close"}, "refused: "),
+    "unknown piece": ({"cmd": "piece", "kind": "ramp", "at": -1}, "there is no piece 'ramp'"),
+    "piece parameter out of range": ({"cmd": "piece", "kind": "loop", "at": -1, "radius": 2},
+                                     "a loop's radius must be 8 to 100m, not 2"),
+    "piece parameter unknown": ({"cmd": "piece", "kind": "loop", "at": -1, "turns": 2},
+                                "a loop has no 'turns'"),
+    "piece side": ({"cmd": "piece", "kind": "loop", "at": -1, "side": "up"},
+                   'the side of a piece is "right" or "left"'),
+    "piece not at a joint": ({"cmd": "piece", "kind": "loop", "at": 2}, "not a joint"),
     "curl out of range": ({"cmd": "curl", "point": 1, "deg": 400},
                           "the curl must be 0 to 360 degrees"),
     "walls not a pair": ({"cmd": "walls", "point": 1, "m": [1, 2, 3]},
@@ -216,6 +230,27 @@ def test_unreadable_inputs_are_one_line_and_exit_1(tmp_path, base, capsys, probl
 def test_usage_errors_exit_2(argv, capsys):
     assert cli.main(argv) == 2
     assert capsys.readouterr().err.startswith("usage: gforce")
+
+
+# --- the README's example ----------------------------------------------------------------------
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLE = ROOT / "docs" / "examples" / "circuit.jsonl"
+
+
+def test_the_readme_example_builds_a_circuit_the_autopilot_completes(tmp_path, capsys):
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    shown = readme.split("### Scripted edits")[1].split("```jsonl\n")[1].split("```")[0]
+    assert shown == EXAMPLE.read_text(encoding="utf-8")  # the README shows the file tested
+    out = tmp_path / "circuit.trk"
+    assert cli.main(["apply", "new", str(EXAMPLE), "-o", str(out)]) == 0
+    assert cli.main(["check", str(out)]) == 0
+    track = load_track(out)
+    assert track.closed and track.name == "circuit" and len(track.checkpoints) == 1
+    assert max(p.pos[1] for p in track.points) > 30.0  # over the top of the loop
+    assert max(p.roll for p in track.points) >= 360.0  # a whole turn of the corkscrew
+    capsys.readouterr()
+    assert run_drive(out) == 0
+    assert "completed" in capsys.readouterr().out
 
 
 # --- a script and the keys give the same file -------------------------------------------------
