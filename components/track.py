@@ -1,7 +1,7 @@
 """Track entities: one per control point, per segment and per chunk of the mesh.
 
-Who reads what: the editor picks ControlPoint entities and marks one Selected, the renderer
-draws their markers; the renderer draws TrackChunk entities out of their segment's
+Who reads what: the editor picks ControlPoint entities and marks the chosen ones Selected,
+the renderer draws their markers; the renderer draws TrackChunk entities out of their segment's
 SegmentBuffers; physics builds its collision index from the TrackChunk entities.
 """
 
@@ -32,7 +32,9 @@ class ControlPoint:
 
 @dataclass
 class Selected:
-    """Tag: the control point the editor works on."""
+    """Tag: a control point the editor works on (several when a group is selected)."""
+
+    primary: bool = True  # the one the single-point keys edit
 
 
 @dataclass
