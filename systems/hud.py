@@ -11,6 +11,7 @@ from gforce.state import DEFAULT_BINDINGS, Mode
 
 from .race import race_hud
 from .regen import point_kinds
+from .surface_warning import SurfaceWarning
 
 RACE_KEYS = [
     ("W / Up", "accelerate"),
@@ -101,6 +102,7 @@ class HudSystem(esper.Processor):
     def __init__(self, ui, clock, document, tool, race_state, hud_frame, settings=None):
         self.ui, self.clock, self.document, self.tool = ui, clock, document, tool
         self.race_state, self.hud_frame, self.settings = race_state, hud_frame, settings
+        self.surface_warning = SurfaceWarning()
 
     def process(self) -> None:
         ui, doc = self.ui, self.document
@@ -119,6 +121,8 @@ class HudSystem(esper.Processor):
             hud.status = message
             for _, car in esper.get_component(Car):
                 race_hud(self.race_state, car, hud, self.clock.time)
+                hud.surface_warning = self.surface_warning.follow(self.race_state.sim, car.state,
+                                                                  self.clock.time)  # fmt: skip
                 break
         if ui.dialog is not None:
             d = ui.dialog

@@ -32,6 +32,7 @@ DIM = (0.78, 0.82, 0.88, 1.0)
 AMBER = (1.0, 0.76, 0.18, 1.0)
 GREEN = (0.35, 0.92, 0.45, 1.0)
 RED = (1.0, 0.33, 0.3, 1.0)
+ICE = (0.62, 0.88, 1.0, 1.0)  # the surface warning on ice
 PANEL = (0.04, 0.05, 0.08, 0.58)
 GHOST = (0.55, 0.8, 1.0, 0.75)  # the ghost car's colour on the minimap
 MINIMAP_SIDE = 190  # pixels at 720 px height
@@ -337,6 +338,8 @@ class HudRenderer:
         if hud.wrong_way:
             flash = 0.6 + 0.4 * abs(np.sin(time_s * 5.0))
             self.text("WRONG WAY", w / 2, h * 0.22, 64, (*RED[:3], flash), "mc", shadow=True)
+        if hud.surface_warning:
+            self.text(hud.surface_warning, w / 2, h * 0.3, 44, ICE, "mc", shadow=True)
         if hud.medals:
             self._medal_row(hud.medals, w, h, k)
         if hud.replay:

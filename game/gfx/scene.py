@@ -103,6 +103,7 @@ class Hud:
     results: Results | None = None  # after a run: time, best, medal and what next
     replay: ReplayBar | None = None  # watching a replay: its time line
     wrong_way: bool = False  # driving backwards along the track for a while: warn
+    surface_warning: str | None = None  # a banner as the car drives onto ice
     minimap: Minimap | None = None  # the track from above with the car (and the ghost)
 
 
