@@ -254,7 +254,8 @@ class ScriptRunner:
     def run(self, text: str) -> int:
         """Every line in order (blank lines are skipped); returns the number of edits run."""
         count = 0
-        for number, line in enumerate(text.splitlines(), 1):
+        for number, line in enumerate(text.split("\n"), 1):  # not splitlines(): JSON strings
+            line = line.removesuffix("\r")  # may hold U+2028, which is no line break here
             if line.strip():
                 self.run_line(line, number)
                 count += 1

@@ -193,6 +193,14 @@ def test_each_refusal_is_one_line_exit_1_and_nothing_written(tmp_path, base, cap
     assert reason in lines[0]
 
 
+def test_windows_line_ends_and_a_byte_order_mark_keep_the_line_numbers(tmp_path, base, capsys):
+    script = tmp_path / "dos.jsonl"
+    script.write_bytes(b"\xef\xbb\xbf" + json.dumps(GOOD).encode() + b"\r\n\r\n"
+                       + b'{"cmd": "roll", "point": 70, "deg": 1}\r\n')  # fmt: skip
+    assert cli.main(["apply", str(base), str(script), "-o", str(tmp_path / "o.trk")]) == 1
+    assert capsys.readouterr().err.startswith(f"{script}:3: there is no point 70")
+
+
 def test_a_refused_script_leaves_an_existing_output_untouched(tmp_path, base, capsys):
     out = tmp_path / "out.trk"
     out.write_bytes(b"what was there")
