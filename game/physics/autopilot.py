@@ -3,7 +3,9 @@
 The look-ahead point is found on the track *developed* flat: the centre line's heading in the
 road plane turns by its geodesic curvature (how fast T turns about U), which is integrated once
 into a flat curve. So the target is expressed in the car's local frame of the road surface, and
-steering works the same on a banked turn, up a loop or upside down. The speed is limited by the
+steering works the same on a banked turn, up a loop or upside down. On a curled road (a half-pipe,
+a tube) the car's offset is measured along the arc, so it keeps to the arc's bottom, the centre
+line (or to `lane` metres right of it, when told). The speed is limited by the
 curvature ahead against the car's grip and steering, with braking distances planned backwards;
 grip and brakes are those of the surface at each sample (ice: slow, and braking early).
 """
@@ -19,7 +21,7 @@ from gforce.track.build import TrackGeometry
 
 from .car import CarParams, CarState, Controls
 from .surfaces import surface
-from .trackline import TrackLine
+from .trackline import TrackLine, arc_offset, sample_curls
 
 GRIP_SHARE = 0.8  # of the car's lateral grip the autopilot plans to use
 BRAKE_SHARE = 0.45  # of the brakes, leaving room for downhill runs and reaction
@@ -29,12 +31,15 @@ SPEED_GRID = np.arange(1.0, 140.0, 0.5)
 
 class Autopilot:
     def __init__(self, geom: TrackGeometry, boost: bool = False,
-                 params: CarParams | None = None):  # fmt: skip
+                 params: CarParams | None = None, lane: float = 0.0):  # fmt: skip
         self.boost = boost
         self.params = params or CarParams()
+        self.lane = lane  # metres along the road's arc, right of the centre line
         cl = geom.centerline()
         self.line = TrackLine(cl)
         self._surfaces(geom, cl.segment)
+        kappa = sample_curls(geom) / cl.width  # the arc's curvature across the road
+        self._kappa = (np.append(kappa, kappa[0]) if self.line.closed else kappa).tolist()
         self._develop()
         self._plan_speeds()
 
@@ -118,13 +123,22 @@ class Autopilot:
         v = state.speed
         s = state.s
         i, f = self.line.interval(s)
-        pos, t, _, r, _ = self.line.frame_at(i, f)
-        offset = float((state.position - pos) @ r)
+        pos, t, u, r, _ = self.line.frame_at(i, f)
+        rel = state.position - pos
         fwd = state.forward
-        heading = math.atan2(float(fwd @ r), float(fwd @ t))
+        kappa = (1.0 - f) * self._kappa[i] + f * self._kappa[i + 1]
+        if kappa == 0.0:  # flat across
+            offset = float(rel @ r)
+            heading = math.atan2(float(fwd @ r), float(fwd @ t))
+        else:  # along the arc, and the heading against the arc's own sideways direction
+            offset, phi = arc_offset(float(rel @ r), float(rel @ u), kappa)
+            side = r * math.cos(phi) + u * math.sin(phi)
+            heading = math.atan2(float(fwd @ side), float(fwd @ t))
         look = self._look(v)
         x_t, z_t = self._ahead(s, look)
         dx = x_t - offset
+        if self.lane:
+            dx += self.lane
         c, sn = math.cos(heading), math.sin(heading)
         z_c = z_t * c + dx * sn
         x_c = -z_t * sn + dx * c

@@ -8,9 +8,13 @@ candidate chunks' triangles at once (one matrix product for all three):
 - the road probe: the motion of the car's body point is a segment tested against the faces of
   the road and the walls (continuous detection), so no speed passes through either;
 - the crest probe: a ray along −up finds the road below within a snap distance, so the car
-  follows the road over a crest at any speed; the car's up is the centre line's up interpolated
-  at the contact (smooth, unlike the faceted mesh normals);
-- the wall sphere: the deepest wall triangle it touches pushes the car back and costs speed.
+  follows the road over a crest at any speed; the car's up is the normal of the surface under
+  it, smooth across the faceted mesh: on a flat road the centre line's up interpolated at the
+  contact, on a curled one the mesh's vertex normals interpolated across the triangle, so the
+  car rides up a half-pipe's side and round the inside of a tube (a ray that finds no road,
+  as through the hairline seam at a tube's top, is retried a few centimetres aside);
+- the wall sphere: the deepest wall triangle it touches pushes the car back and costs speed
+  (a wall lower than a kerb, such as one of height 0, is rolled over).
 Off the track (past an open end) the car flies under world gravity, lands on any road it meets
 from its driving side (a bridge's lower road) and is put back at its last checkpoint below the
 kill height (or when airborne for longer than any fall takes: stuck on a wall top).
@@ -31,6 +35,7 @@ from .surfaces import Surface
 from .world import World
 
 WALL_EVENT_SPEED = 0.3  # m/s into a wall: slower contacts are scraping, not hits
+SEAM_STEP = 0.03  # m aside that a crest probe finding no road is retried (wider than a seam)
 
 
 @dataclass
@@ -273,12 +278,15 @@ def _move_on_track(st: CarState, d: np.ndarray, world: World, events: list[Event
         wall_center = new + up * p.wall_height
         proj = None
     if ground is None:
+        ground = _probe_aside(st, tris, new, probe, road)
+    if ground is None:
         _leave(st, new, events)
         return False
     _stick(st, world, tris, ground)
     if proj is None:
         proj = tris.project(wall_center[:, None])
-    wall = col.sphere_contact(tris, wall_center, p.wall_radius, kind == WALL, proj)
+    walls = (kind == WALL) & (tris.aux[col.LIP] == 0.0)
+    wall = col.sphere_contact(tris, wall_center, p.wall_radius, walls, proj)
     if wall is not None:
         n = wall.normal - (wall.normal @ st.up) * st.up
         n_len = math.sqrt(float(n @ n))
@@ -290,14 +298,36 @@ def _move_on_track(st: CarState, d: np.ndarray, world: World, events: list[Event
     return True
 
 
-def _stick(st: CarState, world: World, tris: np.ndarray, hit: col.Hit) -> None:
-    """Put the car on the road triangle it hit; its up is the centre line's up there."""
+def _probe_aside(st: CarState, tris: col.Triangles, new: np.ndarray, probe: np.ndarray,
+                 road: np.ndarray) -> col.Hit | None:  # fmt: skip
+    """The crest probe again, SEAM_STEP to each side and ahead and behind: the road a probe
+    missed through a hairline gap (a tube's seam), or None off an edge or an end."""
+    p = st.params
+    start = new + st.up * p.probe_up
+    r = _cross(st.forward, st.up) * SEAM_STEP
+    f = st.forward * SEAM_STEP
+    origins = np.array((start + r, start - r, start + f, start - f))
+    deltas = np.broadcast_to(probe, origins.shape)
+    allow = np.broadcast_to(road, (len(origins), len(road)))
+    for hit in col.segment_hits(tris, origins, deltas, allow):
+        if hit is not None:
+            return hit
+    return None
+
+
+def _stick(st: CarState, world: World, tris: col.Triangles, hit: col.Hit) -> None:
+    """Put the car on the road triangle it hit; its up is the surface's normal there: the
+    centre line's up on a road flat across, the interpolated vertex normals on a curled one."""
     aux = tris.aux[:, hit.row]
     b = hit.bary
     ahead = float(b[2]) if aux[col.TYPE] == 0.0 else float(b[1] + b[2])
     i = int(aux[col.SAMPLE])
     st.position = hit.point
-    st.up = world.line.up_at(i, ahead)
+    if aux[col.CURVED]:
+        n = b[0] * aux[col.NORMAL_A] + b[1] * aux[col.NORMAL_B] + b[2] * aux[col.NORMAL_C]
+        st.up = n / math.sqrt(float(n @ n))
+    else:
+        st.up = world.line.up_at(i, ahead)
     st.s = world.line.s_at(i, ahead)
 
 

@@ -32,7 +32,12 @@ KIND = 6  # sweep.ROAD / WALL / UNDERSIDE
 TYPE = 7  # 0: triangle (a, b, b') of its interval, 1: (a, b', a') — which corners are ahead
 SAMPLE = 8  # centre-line sample at the start of its interval
 CHUNK = 9
-AUX = 10
+# The driving surface's smooth normals at the corners a, b, c (the mesh's vertex normals), for
+# a road that curves across (a curled cross-section); CURVED says whether to use them.
+NORMAL_A, NORMAL_B, NORMAL_C = slice(10, 13), slice(13, 16), slice(16, 19)
+CURVED = 19  # 1: a road triangle curved across; 0: flat across (the centre line's up holds)
+LIP = 20  # 1: a wall too low to stop a car (a faded or zero-height wall): a kerb it rolls over
+AUX = 21
 
 
 @dataclass

@@ -11,6 +11,8 @@ sphere query: brute force 7 µs at 200 chunks, 15 µs at 1,000, 55 µs at 5,000,
 20,000; the grid 13 µs at any size.
 The triangles of all chunks are packed once (collision.pack) in chunk order, so the candidates'
 triangles are a slice of one array — a view when the candidates are neighbours, as they are.
+A curled road's triangles also carry the mesh's smooth vertex normals, so the car's up follows
+the surface across the arc (a flat road's up is the centre line's, as it always was).
 """
 
 from __future__ import annotations
@@ -22,15 +24,14 @@ import numpy as np
 
 from gforce.track.build import TrackGeometry
 from gforce.track.chunks import Chunk
-from gforce.track.sweep import TRIS_PER_INTERVAL
+from gforce.track.sweep import ROAD, WALL
 
 from . import collision
 
-# Profile edges a car on the road can touch: the road and the inner faces of both walls
-# (sweep._EDGES: 0 road, 1 right wall inner face, 7 left wall inner face).
-DRIVE_EDGES = (0, 1, 7)
 MAX_INTERVALS = 8  # sample intervals per chunk of the index (at most about 14 m of track)
 GRID_FROM = 800  # chunks: from here on a grid beats testing every chunk sphere
+CURVED_EPS = 1e-12  # squared difference of two unit normals across a face: it curves across
+LOW_WALL = 0.05  # m: a wall face narrower than this (its smallest altitude) is a kerb
 
 
 class ChunkIndex:
@@ -53,15 +54,17 @@ class ChunkIndex:
             none = np.zeros(0, dtype=np.int64)
             self._set_spheres(np.zeros((0, 3)), np.zeros(0), none, none)
             return
-        self._packed = {id(c): (c, self._pack(c)) for c in chunks}
+        normals: dict[int, np.ndarray | None] = {}  # per segment, made once per rebuild
+        self._packed = {id(c): (c, self._pack(c, geom, normals)) for c in chunks}
         tris = collision.Triangles.concatenate([self._packed[id(c)][1] for c in chunks])
         counts = np.array([len(c.a) for c in chunks], dtype=np.int64)
+        per_interval = np.repeat([c.tris_per_interval for c in chunks], counts)
         # Centre-line index of each segment's first sample (joints appear once, as the start
         # of the segment that begins there), and so of each triangle's interval.
         sizes = [len(g.samples.t) - 1 for g in geom.segments]
         seg_offset = np.concatenate(([0], np.cumsum(sizes)))
         local = np.concatenate([np.arange(n) for n in counts.tolist()])
-        interval = local // TRIS_PER_INTERVAL
+        interval = local // per_interval
         segment = np.array([c.segment for c in chunks], dtype=np.int64)
         ring = np.repeat([c.first_ring for c in chunks], counts) + interval
         tris.aux[collision.SAMPLE] = seg_offset[np.repeat(segment, counts)] + ring
@@ -73,11 +76,12 @@ class ChunkIndex:
             intervals = c.last_ring - c.first_ring
             parts = max(1, math.ceil(intervals / MAX_INTERVALS))
             cuts = np.linspace(0, intervals, parts + 1).round().astype(np.int64)[:-1]
-            starts.extend((offset + cuts * TRIS_PER_INTERVAL).tolist())
+            starts.extend((offset + cuts * c.tris_per_interval).tolist())
             offset += n
         starts_arr = np.array(starts + [offset], dtype=np.int64)
         self.all = _Packed(tris, starts_arr)
-        keep = np.flatnonzero(np.isin((local % TRIS_PER_INTERVAL) // 2, DRIVE_EDGES))
+        # What a car on the road can touch: the road and the walls' inner faces.
+        keep = np.flatnonzero(np.concatenate([c.drive for c in chunks]))
         self.drive = _Packed(tris.take(keep), np.searchsorted(keep, starts_arr))
         center, radius = _spheres(tris.corners(), starts_arr[:-1])
         chunk_of = tris.aux[collision.CHUNK, starts_arr[:-1]].astype(np.int64)
@@ -90,12 +94,20 @@ class ChunkIndex:
         self.segment = segment
         self.grid = _Grid(centers, radii) if self.count >= GRID_FROM else None
 
-    def _pack(self, chunk: Chunk) -> collision.Triangles:
+    def _pack(self, chunk: Chunk, geom: TrackGeometry,
+              normals: dict[int, np.ndarray | None]) -> collision.Triangles:  # fmt: skip
         cached = self._packed.get(id(chunk))
         if cached is not None and cached[0] is chunk:
             return cached[1]
         local = np.arange(len(chunk.a))
-        return collision.pack(chunk.a, chunk.b, chunk.c, kind=chunk.kind, tri_type=local % 2)
+        tris = collision.pack(chunk.a, chunk.b, chunk.c, kind=chunk.kind, tri_type=local % 2)
+        if chunk.segment not in normals:
+            normals[chunk.segment] = _corner_normals(geom, chunk)
+        corner = normals[chunk.segment]
+        if corner is not None:
+            _mark_curved(tris, corner[:, chunk.tri_start : chunk.tri_start + chunk.tri_count])
+        _mark_lips(tris, chunk)
+        return tris
 
     # --- queries ------------------------------------------------------------------------------
     def query_sphere(self, center: np.ndarray, radius: float) -> np.ndarray:
@@ -152,6 +164,48 @@ class ChunkIndex:
         if not len(self.all.tris):
             return 0.0
         return float(self.all.tris.corners()[:, :, 1].max())
+
+
+def _corner_normals(geom: TrackGeometry, chunk: Chunk) -> np.ndarray | None:
+    """(3 corners, T, 3) the mesh's vertex normals at the corners of every strip triangle of
+    the chunk's segment (in the strip order of chunks.SegmentTriangles), or None for a
+    segment whose road is flat across everywhere (its up is the centre line's)."""
+    g = geom.segments[chunk.segment]
+    rings = chunk.triangles.rings
+    n, ring = rings.shape[:2]
+    nrm = g.mesh.normals[: n * ring].reshape(n, ring, 3).astype(np.float64)
+    road = np.repeat(chunk.triangles.layout.edge_kind == ROAD, 2)
+    across = nrm[:, road][:, 0::2] - nrm[:, road][:, 1::2]  # each road face's two ends
+    if float(np.einsum("ijk,ijk->ij", across, across).max(initial=0.0)) <= CURVED_EPS:
+        return None
+    a_i, b_i = nrm[:-1, 0::2], nrm[:-1, 1::2]
+    a_n, b_n = nrm[1:, 0::2], nrm[1:, 1::2]
+    a = np.stack((a_i, a_i), axis=2).reshape(-1, 3)
+    b = np.stack((b_i, b_n), axis=2).reshape(-1, 3)
+    c = np.stack((b_n, a_n), axis=2).reshape(-1, 3)
+    return np.stack((a, b, c))
+
+
+def _mark_curved(tris: collision.Triangles, corner: np.ndarray) -> None:
+    """Road triangles whose corners' normals differ across the road (the two corners on one
+    ring: a, b of the first triangle of an interval, b, c of the second) carry them."""
+    a, b, c = corner
+    first = (np.arange(len(a)) % 2) == 0
+    across = np.where(first[:, None], a - b, b - c)
+    curved = (np.einsum("ij,ij->i", across, across) > CURVED_EPS) & (tris.kind == ROAD)
+    aux = tris.aux
+    aux[collision.NORMAL_A], aux[collision.NORMAL_B], aux[collision.NORMAL_C] = a.T, b.T, c.T
+    aux[collision.CURVED] = curved
+
+
+def _mark_lips(tris: collision.Triangles, chunk: Chunk) -> None:
+    """Wall faces lower than LOW_WALL across the track (a wall of height 0, or one faded where
+    a tube's edges meet) are kerbs: the car rolls over them instead of being pushed back."""
+    a, b, c = chunk.a, chunk.b, chunk.c
+    first = (np.arange(len(a)) % 2) == 0
+    across = np.where(first[:, None], a - b, b - c)  # the face's profile edge, on one ring
+    low = np.einsum("ij,ij->i", across, across) < LOW_WALL * LOW_WALL
+    tris.aux[collision.LIP] = low & (tris.kind == WALL)
 
 
 def _spheres(corners: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

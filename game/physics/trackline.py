@@ -134,6 +134,28 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / n if n > 0.0 else v
 
 
+def sample_curls(geom: TrackGeometry) -> np.ndarray:
+    """(n,) the cross-section's curl in radians at each centre-line sample (in the order of
+    geom.centerline(): each joint once), 0 where the road is flat across."""
+    n = len(geom.segments)
+    parts = []
+    for k, g in enumerate(geom.segments):
+        sm = g.samples
+        end = None if not geom.closed and k == n - 1 else -1
+        parts.append(np.zeros(len(sm.s))[:end] if sm.curl is None else sm.curl[:end])
+    return np.concatenate(parts)
+
+
+def arc_offset(x: float, y: float, kappa: float) -> tuple[float, float]:
+    """(a, phi) of a point (x right, y up of the centre line) on a road curled into an arc of
+    curvature kappa (its curl over its width, 1/m): a is the distance along the arc from the
+    centre line (positive to the right), phi the angle the surface has turned there."""
+    if kappa == 0.0:
+        return x, 0.0
+    phi = math.atan2(kappa * x, 1.0 - kappa * y)
+    return phi / kappa, phi
+
+
 def joint_s(geom: TrackGeometry, point: int) -> float | None:
     """Arc length of the joint at track point `point` (None: not a joint)."""
     for k, seg in enumerate(geom.track.segments):
