@@ -26,6 +26,7 @@ from .commands import (
     insert_after,
 )
 from .picking import drag_on_ground, drag_vertical, pick_point, ray_plane
+from .sketch_tool import SKETCH_KEY, SketchTool
 
 ROLL_RATE = 30.0  # degrees per second while A/D is held (Ctrl: x4)
 WIDTH_RATE = 4.0  # metres per second while W/S is held (Ctrl: x4)
@@ -65,6 +66,7 @@ class EditorTool:
         self.drag: Drag | None = None
         self.held_gesture: dict[str, int] = {}
         self.pressed: set[str] = set()  # held-edit keys pressed while the editor had the keys
+        self.sketch = SketchTool(self)  # K+drag draws a path that becomes track
 
     # --- helpers ----------------------------------------------------------------------------
     @property
@@ -125,7 +127,8 @@ class EditorTool:
 
     # --- pointer ----------------------------------------------------------------------------
     def pointer_down(self, ev: PointerDown, camera, insert_held: bool,
-                     points: np.ndarray | None = None) -> list[Action]:  # fmt: skip
+                     points: np.ndarray | None = None,
+                     sketch_held: bool = False) -> list[Action]:  # fmt: skip
         """points: the control points as the scene shows them (the ControlPoint entities'
         positions, by index); None reads the track."""
         if ev.button == 3:
@@ -136,6 +139,8 @@ class EditorTool:
             return []
         if ev.button != 1:
             return []
+        if sketch_held:
+            return self.sketch.begin(ev.pos, camera)
         hit = pick_point(camera, self.points_array() if points is None else points, ev.pos)
         if hit is None:
             self.drag = Drag("lift" if ev.shift else "pan")
@@ -180,6 +185,8 @@ class EditorTool:
             d.new_segment = isinstance(cmd, AppendSegment)
 
     def pointer_move(self, ev: PointerMove, camera, size) -> list[Action]:
+        if self.sketch.active:
+            return self.sketch.move(ev.pos, ev.buttons, camera)
         d = self.drag
         if d is None:
             return []
@@ -257,6 +264,8 @@ class EditorTool:
         return moves
 
     def pointer_up(self, ev: PointerUp, insert: bool = True) -> list[Action]:
+        if self.sketch.active:
+            return self.sketch.end() if ev.button == 1 else []
         d, self.drag = self.drag, None
         if d is None:
             return []
@@ -270,6 +279,7 @@ class EditorTool:
 
     def release(self) -> list[Action]:
         """The editor lost the mouse (a dialog, the race, another track): end any gesture."""
+        self.sketch.cancel()  # a stroke cut short makes no track
         if self.drag is None:
             return []
         return self.pointer_up(PointerUp(0, (0.0, 0.0)), insert=False)
@@ -315,6 +325,8 @@ class EditorTool:
             return [ApplyCommand(ToggleCheckpoint(self.selected))]
         elif k == "l":
             return [ApplyCommand(ToggleClosed())]
+        elif k == SKETCH_KEY:
+            self.document.status.show("sketch: keep K down and drag on the ground", 3.0)
         return []
 
     def held(self, keys: set[str], ctrl: bool, dt: float) -> list[Action]:

@@ -8,7 +8,9 @@ import time
 import esper
 import numpy as np
 
+from gforce.components.sketch import SketchStroke
 from gforce.components.track import ControlPoint, Selected
+from gforce.editor.sketch_tool import SKETCH_KEY
 from gforce.events import (
     ApplyCommand,
     BeginMacro,
@@ -39,12 +41,14 @@ class EditorSystem(esper.Processor):
         if self.ui.mode is not Mode.EDITOR or self.ui.modal:
             self.send(tool.release())  # the mouse went to a dialog or the race: let go
             self._mark_selected()
+            self._show_stroke()
             return
         camera = self.view.camera
         for intent in self.intents:
             if isinstance(intent, PointerDown) and camera is not None:
                 self.send(tool.pointer_down(intent, camera, "e" in self.input.held,
-                                            points=self.point_positions()))  # fmt: skip
+                                            points=self.point_positions(),
+                                            sketch_held=SKETCH_KEY in self.input.held))  # fmt: skip
             elif isinstance(intent, PointerMove) and camera is not None:
                 if tool.dragging_point and self.stats.edit_started is None:
                     self.stats.edit_started = time.perf_counter()  # drag → mesh latency
@@ -57,6 +61,7 @@ class EditorSystem(esper.Processor):
                 self.send(tool.key(intent))
         self.send(tool.held(self.input.held, self.input.ctrl, self.clock.dt))
         self._mark_selected()
+        self._show_stroke()
 
     def send(self, events) -> None:
         for event in events:
@@ -79,6 +84,19 @@ class EditorSystem(esper.Processor):
         for ent, cp in esper.get_component(ControlPoint):
             if cp.index == selected and not esper.has_component(ent, Selected):
                 esper.add_component(ent, Selected())
+
+
+    def _show_stroke(self) -> None:
+        """The SketchStroke entity while a path is sketched (K+drag)."""
+        stroke = self.tool.sketch.overlay()
+        found = esper.get_component(SketchStroke)
+        if stroke is None:
+            for ent, _ in list(found):
+                esper.delete_entity(ent, immediate=True)
+        elif found:
+            found[0][1].points = stroke
+        else:
+            esper.create_entity(SketchStroke(stroke))
 
 
 class CommandSystem(esper.Processor):

@@ -8,6 +8,7 @@ import numpy as np
 
 from gforce.components.car import Car
 from gforce.components.race import Checkpoint
+from gforce.components.sketch import SketchStroke
 from gforce.components.track import (
     ControlPoint,
     PointKind,
@@ -31,6 +32,7 @@ KIND_COLORS = {
     PointKind.INNER: (0.85, 0.85, 0.9),
 }
 SELECTED_COLOR = (1.0, 0.2, 1.0)
+SKETCH_COLOR = (1.0, 0.6, 0.1, 0.95)
 FLAG_LIFT = np.array([0.0, 4.0, 0.0])  # a checkpoint flag floats this far above its joint
 
 
@@ -82,6 +84,8 @@ def editor_overlays(checkpoint_joints) -> list:
         out.append(Markers(pos[joints] + FLAG_LIFT, np.tile((0.2, 1.0, 0.4), (len(joints), 1)),
                            10.0))  # fmt: skip
     out.append(Markers(pos, colors, sizes))
+    for _, stroke in esper.get_component(SketchStroke):  # a path being sketched (K+drag)
+        out.append(Lines(stroke.points, SKETCH_COLOR, 3.0))
     return out
 
 
