@@ -70,6 +70,7 @@ LOOP_ROOM_M = 4.0  # a loop's exit passes this far (plus the width) beside its e
 HELIX_ROOM_M = 4.0  # height between the turns of a helix, above the walls
 MAX_GRADE_DEG = 30.0  # steepest climb of a helix, grade at the joint included
 MAX_SEGMENT_TURN_DEG = 45.0  # an arc is cut into cubics of at most this much turn
+UNROLL_DEG_PER_M = 12.0  # a circuit's redrawn last segment unrolls a corkscrew at most this fast
 
 
 @dataclass(frozen=True)
@@ -309,13 +310,17 @@ def _fit_problem(kind: str, p: Mapping[str, float], width: float, walls: float,
     if kind == "s-bend":
         length, offset = p["length"], p["offset"]
         if offset > 0.37 * length:
-            return (f"an S-bend {length:g} m long moves the road at most "
+            return (f"an S-bend {length:.0f} m long moves the road at most "
                     f"{0.37 * length:.0f} m aside, not {offset:g}")  # fmt: skip
         radius = length * length / (5.78 * offset)
         if radius < width:
             return (f"that S-bend turns too tightly for a {width:g} m wide road: "
                     "make it longer or its offset smaller")  # fmt: skip
     return None
+
+
+def _article(kind: str) -> str:
+    return "an" if kind == "s-bend" else "a"
 
 
 def param_problem(kind: object, params: Mapping[str, object], side: object) -> str | None:
@@ -327,12 +332,13 @@ def param_problem(kind: object, params: Mapping[str, object], side: object) -> s
     known = {p.name: p for p in PARAMS[kind]}
     for name, value in params.items():
         if name not in known:
-            return f"a {kind} has no {name!r} (it has {', '.join(known)})"
+            return f"{_article(kind)} {kind} has no {name!r} (it has {', '.join(known)})"
         if isinstance(value, bool) or not isinstance(value, int | float):
             return f"the {kind}'s {name} must be a number, not {value!r}"
         spec = known[name]
         if not (math.isfinite(value) and spec.lo <= value <= spec.hi):
-            return (f"a {kind}'s {name} must be {spec.lo:g} to {spec.hi:g}{spec.unit}, "
+            unit = f" {spec.unit}" if spec.unit == "m" else spec.unit
+            return (f"{_article(kind)} {kind}'s {name} must be {spec.lo:g} to {spec.hi:g}{unit}, "
                     f"not {value:g}")  # fmt: skip
     return None
 
@@ -576,9 +582,22 @@ class InsertPiece(_Structural):
             raise EditRefused("the piece ends on the start line: the circuit cannot close")
         t_in = _direction_in(track, segs[-2])
         t_out = _direction_out(track, segs[0])
+        chord = (pb - pa) / (3.0 * reach)
+        if min(np.dot(t_in, chord), np.dot(t_out, chord)) < 0.2:
+            raise EditRefused("the circuit cannot close again after this piece (its last "
+                              "segment would turn back on itself): try it on an open track or "
+                              "at another joint")  # fmt: skip
+        unroll = abs(track.points[a].roll - track.points[b].roll)
+        if unroll > UNROLL_DEG_PER_M * 3.0 * reach:
+            raise EditRefused(f"a circuit ends with the roll it starts with: its last segment "
+                              f"would unroll {unroll:.0f}° in {3.0 * reach:.0f} m; add this "
+                              "corkscrew before closing the loop, or a second one to the other "
+                              "side first")  # fmt: skip
+        last = len(segs) - 1
+        log.set_segment(track, last, [a, b])  # its old handles go first (indices renumber)
         for i in sorted(closing[1:-1], reverse=True):
             log.remove_point(track, i)
-        closing = track.segments[-1]
+        closing = track.segments[last]
         a, b = closing[0], closing[-1]
         pa_, pb_ = track.points[a], track.points[b]
         n = len(track.points)
@@ -589,4 +608,4 @@ class InsertPiece(_Structural):
                 curl=_lerp(pa_.curl, pb_.curl, t),
                 walls=(_lerp(pa_.walls[0], pb_.walls[0], t), _lerp(pa_.walls[1], pb_.walls[1], t)),
             ))  # fmt: skip
-        log.set_segment(track, len(segs) - 1, [a, n, n + 1, b])
+        log.set_segment(track, last, [a, n, n + 1, b])
