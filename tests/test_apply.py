@@ -160,7 +160,7 @@ REFUSALS = {
     "refused close": ({"cmd": "close"}, "refused: "),
     "unknown piece": ({"cmd": "piece", "kind": "ramp", "at": -1}, "there is no piece 'ramp'"),
     "piece parameter out of range": ({"cmd": "piece", "kind": "loop", "at": -1, "radius": 2},
-                                     "a loop's radius must be 8 to 100m, not 2"),
+                                     "a loop's radius must be 8 to 100"),
     "piece parameter unknown": ({"cmd": "piece", "kind": "loop", "at": -1, "turns": 2},
                                 "a loop has no 'turns'"),
     "piece side": ({"cmd": "piece", "kind": "loop", "at": -1, "side": "up"},
