@@ -54,6 +54,7 @@ EDITOR_KEYS = [
     ("A D  /  W S", "roll / width (Ctrl: faster)"),
     ("[  ]", "previous / next point"),
     ("E + drag a point", "insert a point after it (end: new segment)"),
+    ("K + drag", "sketch a path: from the end it carries on, else a new track"),
     ("Delete", "remove the selected point"),
     ("C  /  L", "checkpoint on a joint / close or open the loop"),
     ("Ctrl+Z / Ctrl+Y", "undo / redo (a whole drag is one step)"),
