@@ -12,27 +12,29 @@ import numpy as np
 
 from gforce.events import ApplyCommand, BeginMacro, EndGesture, EndMacro, Redo, Undo
 from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
-from gforce.track.model import MAX_WIDTH, MIN_WIDTH
 
+from . import precision
 from .commands import (
     AppendSegment,
     DeletePoint,
     InsertPoint,
     MovePoints,
-    SetRoll,
-    SetWidth,
     ToggleCheckpoint,
     ToggleClosed,
     insert_after,
 )
+from .drag_warnings import would_break
 from .picking import drag_on_ground, drag_vertical, pick_point, ray_plane
+from .piece_tool import PIECE_KEY, PiecePlacement
+from .property_panel import PropertyPanel
+from .selection_tool import SelectionGestures
 from .sketch_tool import SKETCH_KEY, SketchTool
+from .snapping import Snapping
+from .stepping import STEP_KEYS, SteppedKeys
+from .view_follow import ViewFollow
 
-ROLL_RATE = 30.0  # degrees per second while A/D is held (Ctrl: x4)
-WIDTH_RATE = 4.0  # metres per second while W/S is held (Ctrl: x4)
-FAST = 4.0
-HELD_KEYS = {"d": ("roll", 1), "a": ("roll", -1), "w": ("width", 1), "s": ("width", -1)}
-CTRL_SHORTCUTS = {"z", "y", "s", "o", "n"}  # Ctrl+S saves: it never shrinks the width
+HELD_KEYS = STEP_KEYS  # A/D roll, W/S width: a step a tap, repeating when held (stepping.py)
+CTRL_SHORTCUTS = {"z", "y", "s", "o", "n", "d"}  # Ctrl+S saves: it never shrinks the width
 INSERT_START_PX = 4.0  # an E-drag inserts once the mouse has moved this far
 START_VIEW_M = 240.0  # the editor opens on about this much track from the start line
 START_VIEW_YAW, START_VIEW_PITCH = 30.0, 42.0  # degrees: from behind the start, a bit aside
@@ -43,7 +45,8 @@ _gesture_ids = itertools.count(1)
 
 @dataclass
 class Drag:
-    kind: str  # "point", "insert" (E held, not moved yet), "pan", "orbit", "lift", "none"
+    kind: str  # "point", "insert" (E held, not moved yet), "pan", "orbit", "lift", "none",
+    # "blocked" (a point drag stopped where the track last built: drag_warnings shows why)
     index: int | None = None
     grab: np.ndarray | None = None  # cursor hit minus the point, kept through the drag
     vertical: bool = False  # Shift at the press: up/down
@@ -53,6 +56,7 @@ class Drag:
     macro: bool = False  # an E-insert: the insert and the drag are one undo step
     new_segment: bool = False  # dragging the end of a segment just added: reshape it
     source: int | None = None  # an E-insert: the point it inserts after
+    toggle: bool = False  # a Shift-press on a point: a click toggles it in the selection
 
 
 Action = ApplyCommand | BeginMacro | EndMacro | EndGesture | Undo | Redo  # what the tool sends
@@ -64,8 +68,15 @@ class EditorTool:
         self.orbit = orbit  # OrbitCamera
         self.selected: int | None = None
         self.drag: Drag | None = None
-        self.held_gesture: dict[str, int] = {}
-        self.pressed: set[str] = set()  # held-edit keys pressed while the editor had the keys
+        self.steps = SteppedKeys(lambda: next(_gesture_ids))  # held A/D/W/S
+        self.snapping = Snapping()
+        self.panel = PropertyPanel()  # typed values
+        self.follow = ViewFollow()  # the camera keeping the selection in view
+        self.warnings = None  # drag_warnings.Warnings: where a stopped drag would break
+        self._blocked_move = None  # the move to check this frame, past where the drag stopped
+        self._last_move = None  # the drag's latest move (the one a refusal refused)
+        self.group = SelectionGestures()  # several points selected (selection_tool.py)
+        self.pieces = PiecePlacement()  # P: a piece at the selected joint (piece_tool.py)
         self.sketch = SketchTool(self)  # K+drag draws a path that becomes track
 
     # --- helpers ----------------------------------------------------------------------------
@@ -79,10 +90,21 @@ class EditorTool:
     def clamp_selection(self) -> None:
         if self.selected is not None and self.selected >= len(self.track.points):
             self.selected = len(self.track.points) - 1 if self.track.points else None
+        self.group.sync(self)
+
+    @property
+    def selection(self) -> set[int]:
+        """Every selected point (the primary `selected` among them)."""
+        return self.group.chosen(self)
+
+    @selection.setter
+    def selection(self, points: set[int]) -> None:
+        primary = self.selected if self.selected in points else min(points, default=None)
+        self.group.set(self, points, primary)
 
     @property
     def dragging_point(self) -> bool:
-        return self.drag is not None and self.drag.kind in ("point", "insert")
+        return self.drag is not None and self.drag.kind in ("point", "insert", "blocked")
 
     # --- camera -----------------------------------------------------------------------------
     def frame_start(self, geometry=None, size=(1280, 720)) -> None:
@@ -131,6 +153,7 @@ class EditorTool:
                      sketch_held: bool = False) -> list[Action]:  # fmt: skip
         """points: the control points as the scene shows them (the ControlPoint entities'
         positions, by index); None reads the track."""
+        self.follow.stop()  # the player takes the view: the camera stops gliding
         if ev.button == 3:
             self.drag = Drag("orbit")
             return []
@@ -139,19 +162,27 @@ class EditorTool:
             return []
         if ev.button != 1:
             return []
+        if self.pieces.active:  # placing a piece: the left button only pans
+            self.drag = Drag("pan", start=tuple(ev.pos))
+            return []
         if sketch_held:
             return self.sketch.begin(ev.pos, camera)
+        if ev.ctrl:  # Ctrl+drag: box select (Ctrl+Shift adds to the selection)
+            self.drag = Drag("box", start=tuple(ev.pos), vertical=ev.shift)
+            return []
         hit = pick_point(camera, self.points_array() if points is None else points, ev.pos)
         if hit is None:
-            self.drag = Drag("lift" if ev.shift else "pan")
+            self.drag = Drag("lift" if ev.shift else "pan", start=tuple(ev.pos))
             return []
-        self.selected = hit
         if insert_held:
+            self.selected = hit
             self.drag = Drag("insert", index=hit, start=tuple(ev.pos))
             return []
+        toggle = self.group.press_point(self, hit, ev.shift)
         grab = self._grab(camera, ev.pos, hit, ev.shift)
         self.drag = Drag("point", index=hit, grab=grab, vertical=ev.shift,
-                         moving_vertically=ev.shift)  # fmt: skip
+                         moving_vertically=ev.shift, start=tuple(ev.pos),
+                         toggle=toggle)  # fmt: skip
         return []
 
     def _grab(self, camera, pixel, i: int, vertical: bool) -> np.ndarray:
@@ -179,6 +210,7 @@ class EditorTool:
         if new_index is None:
             return
         self.selected = new_index
+        self.group.applied(self, cmd)  # a paste: the pasted run becomes the selection
         d = self.drag
         if d is not None and d.macro and d.index is None:
             d.index = new_index
@@ -198,9 +230,11 @@ class EditorTool:
             self.orbit.pan(ev.rel[0], ev.rel[1], size)
         elif d.kind == "lift":
             self.orbit.lift(ev.rel[1], size)
+        elif d.kind == "box":
+            self.group.box_move(self, d.start, ev.pos, camera)
         elif d.kind == "insert":
             return self._start_insert(ev, camera)
-        elif d.kind == "point" and d.index is not None:
+        elif d.kind in ("point", "blocked") and d.index is not None:
             return self._move_point(d, ev, camera)
         return []
 
@@ -223,6 +257,11 @@ class EditorTool:
         return [*begin, ApplyCommand(cmd)]
 
     def _move_point(self, d: Drag, ev: PointerMove, camera) -> list[Action]:
+        if d.toggle:  # a Shift-press: a click toggles the point, a drag moves it
+            if math.dist(ev.pos, d.start) < INSERT_START_PX:
+                return []
+            d.toggle = False
+            self.group.start_drag(self, d.index)
         vertical = d.vertical or ev.shift
         if vertical != d.moving_vertically:  # Shift pressed or let go mid-drag: re-grab
             d.grab = self._grab(camera, ev.pos, d.index, vertical)
@@ -233,13 +272,41 @@ class EditorTool:
             new = drag_vertical(camera, ev.pos, current, d.grab)
         else:
             new = drag_on_ground(camera, ev.pos, current, d.grab)
-        if new is None or np.array_equal(new, current):
+        if new is None:
             return []
-        moves = {d.index: tuple(new)}
-        if d.new_segment:
-            moves = self._reshape_new_segment(new) or moves
         merge = ("drag", d.gesture)
-        return [ApplyCommand(MovePoints(self.track, moves, merge_id=merge))]
+        for target in self.snapping.drag_targets(self.track, d.index, new, vertical):
+            if np.array_equal(target, current):
+                if d.kind == "blocked":  # back where the drag stopped: nothing breaks here
+                    d.kind, self.warnings = "point", None
+                return []
+            moves = self.group.drag_moves(self, d.index, target)  # the whole selection follows
+            if d.new_segment:
+                moves = self._reshape_new_segment(target) or moves
+            cmd = MovePoints(self.track, moves, merge_id=merge)
+            if cmd.changes:  # a snapped handle that cannot keep its joint smooth: unsnapped
+                break
+        if d.kind == "blocked":  # checked once a frame, in drag_check
+            self._blocked_move = cmd
+            return []
+        self._last_move = cmd
+        return [ApplyCommand(cmd)]
+
+    def drag_check(self) -> list[Action]:
+        """Once a frame while a drag is stopped: where the cursor's move would break the track
+        (self.warnings, for the renderer), or, once it would build again, that move (the point
+        follows the cursor again, in the same undo step)."""
+        cmd, self._blocked_move = self._blocked_move, None
+        d = self.drag
+        if cmd is None or d is None or d.kind != "blocked":
+            return []
+        warnings = would_break(self.document.geometry, cmd)
+        if warnings is None or warnings:
+            self.warnings = warnings or self.warnings  # no place to show: keep the last ones
+            return []
+        d.kind, self.warnings = "point", None
+        self._last_move = cmd
+        return [ApplyCommand(cmd)]
 
     def _reshape_new_segment(self, end: np.ndarray) -> dict | None:
         """While the end of a segment just added is dragged, its handles follow: the first on
@@ -267,8 +334,12 @@ class EditorTool:
         if self.sketch.active:
             return self.sketch.end() if ev.button == 1 else []
         d, self.drag = self.drag, None
+        self.warnings = self._blocked_move = None
         if d is None:
             return []
+        if d.kind == "point" and d.index is not None and math.dist(ev.pos, d.start) < 1.0:
+            self.follow.request(self.track.points[d.index].pos)  # a click selected it
+        self.group.released(self, d, ev.pos, ev.button)
         if d.kind == "insert" and insert:  # E+click: a point halfway, or a straight on
             out = [ApplyCommand(insert_after(self.track, d.index))]
             return out + [EndGesture()] if d.macro else out  # a refused E-drag's step closes
@@ -280,6 +351,8 @@ class EditorTool:
     def release(self) -> list[Action]:
         """The editor lost the mouse (a dialog, the race, another track): end any gesture."""
         self.sketch.cancel()  # a stroke cut short makes no track
+        if self.pieces.active:
+            return self.pieces.release(self)
         if self.drag is None:
             return []
         return self.pointer_up(PointerUp(0, (0.0, 0.0)), insert=False)
@@ -292,6 +365,9 @@ class EditorTool:
         if d is not None and d.macro and d.index is None and d.source is not None:
             self.drag = Drag("insert", index=d.source, start=d.start, macro=True,
                              gesture=d.gesture)  # fmt: skip
+        elif d is not None and d.kind == "point" and d.index is not None:
+            d.kind = "blocked"  # keeps following the cursor to show where the track breaks
+            self._blocked_move = self._last_move
         elif self.dragging_point:
             self.drag = Drag("none", macro=d.macro)
 
@@ -301,12 +377,24 @@ class EditorTool:
     # --- keys -------------------------------------------------------------------------------
     def key(self, ev: Key) -> list[Action]:
         k, ctrl, shift = ev.key, ev.ctrl, ev.shift
-        if k in HELD_KEYS and not (ctrl and k in CTRL_SHORTCUTS):
-            self.pressed.add(k)
+        if self.pieces.active:  # placing a piece takes the keys (but the camera's)
+            placing = self.pieces.key(self, ev)
+            if placing is not None:
+                return placing
+        elif k == PIECE_KEY and not ctrl and not self.panel.typing:
+            return self.pieces.open(self)
+        mine = precision.key(self, ev) if not ctrl or self.panel.typing else None
+        if mine is not None:  # snapping, top view, cross-section, typed values
+            return mine
+        if (k in HELD_KEYS and not (ctrl and k in CTRL_SHORTCUTS) and self.selected is not None
+                and not self.dragging_point):  # fmt: skip
+            return self.steps.press(k, ctrl, self.track, self.selected, self.snapping)
         if ctrl and k == "z":
             return [Redo() if shift else Undo()]
         if ctrl and k == "y":
             return [Redo()]
+        if ctrl and self.group.handles_clipboard(k):  # Ctrl+C, V, D: copy, paste, duplicate
+            return self.group.clipboard_key(self, k)
         if ctrl:  # file shortcuts (Ctrl+S, O, N) belong to the mode system, in both modes
             return []
         if k == "[":
@@ -327,40 +415,26 @@ class EditorTool:
             return [ApplyCommand(ToggleClosed())]
         elif k == SKETCH_KEY:
             self.document.status.show("sketch: keep K down and drag on the ground", 3.0)
+        elif self.group.handles_key(k):  # rotate, scale, mirror the selection
+            return self.group.key(self, k, shift)
         return []
 
     def held(self, keys: set[str], ctrl: bool, dt: float) -> list[Action]:
-        """Continuous edits while A/D (roll) or W/S (width) are held: one undo step per hold.
+        """Repeats of A/D (roll) and W/S (width) held down, after the step each press made at
+        once (stepping.py): one undo step per hold. Only keys pressed while the editor had
+        the keyboard count: W held when Tab came from the race edits nothing."""
+        if self.pieces.active:
+            return []  # A D W S do not roll or widen while a piece is placed
+        return self.steps.frame(keys, ctrl, dt, self.track, self.selected, self.snapping,
+                                self.dragging_point)  # fmt: skip
 
-        Only keys pressed while the editor had the keyboard count: W held when Tab came from
-        the race, or a letter still down when a dialog closed, edits nothing."""
-        self.pressed &= keys
-        out = []
-        for name in ("roll", "width"):
-            direction = sum(sign for k, (what, sign) in HELD_KEYS.items()
-                            if what == name and k in self.pressed)  # fmt: skip
-            if direction == 0 or self.selected is None or self.dragging_point:
-                if name in self.held_gesture:
-                    del self.held_gesture[name]
-                    out.append(EndGesture())
-                continue
-            gesture = self.held_gesture.setdefault(name, next(_gesture_ids))
-            i = self.selected
-            p = self.track.points[i]
-            rate = (ROLL_RATE if name == "roll" else WIDTH_RATE) * (FAST if ctrl else 1.0)
-            step = direction * rate * dt
-            merge = (name, gesture, i)
-            if name == "roll":
-                out.append(ApplyCommand(SetRoll(self.track, i, p.roll + step, merge)))
-                continue
-            width = min(max(p.width + step, MIN_WIDTH), MAX_WIDTH)
-            if width == p.width:  # at the limit: say so (the command is refused)
-                width = p.width + step
-            out.append(ApplyCommand(SetWidth(self.track, i, width, merge)))
-        return out
+    def frame_update(self, size, dt: float) -> None:
+        """Once a frame: the camera glides on to keep a new selection in view."""
+        self.follow.update(self.orbit, size, dt)
 
     def _step_selection(self, step: int) -> None:
         n = len(self.track.points)
         if n == 0:
             return
         self.selected = 0 if self.selected is None else (self.selected + step) % n
+        self.follow.request(self.track.points[self.selected].pos)

@@ -5,12 +5,15 @@ from __future__ import annotations
 import esper
 
 from gforce.components.car import Car
+from gforce.editor.precision import KEY_ROWS as PRECISION_KEYS
 from gforce.gfx.scene import Hud, Menu
 from gforce.settings import binding_label
 from gforce.state import DEFAULT_BINDINGS, Mode
 
+from .editor_clarity import editor_panel
 from .race import race_hud
 from .regen import point_kinds
+from .render import KIND_COLORS, SELECTED_COLOR
 from .surface_warning import SurfaceWarning
 
 RACE_KEYS = [
@@ -51,10 +54,15 @@ EDITOR_KEYS = [
     ("drag a point", "move it on the ground (Shift: up/down)"),
     ("drag empty space", "pan (Shift: camera up/down)"),
     ("right-drag / wheel", "orbit / zoom"),
-    ("A D  /  W S", "roll / width (Ctrl: faster)"),
+    ("A D  /  W S", "roll / width: a step a tap, repeats held (Ctrl: bigger)"),
+    *PRECISION_KEYS,
     ("[  ]", "previous / next point"),
     ("E + drag a point", "insert a point after it (end: new segment)"),
     ("K + drag", "sketch a path: from the end it carries on, else a new track"),
+    ("P", "a piece at the selected joint: loop, corkscrew, helix, hairpin, jump, S-bend"),
+    ("Shift+click / Ctrl+drag", "add or remove a point / box select (Ctrl+Shift: add)"),
+    (",  .  /  -  =  /  M", "rotate / scale / mirror the selection (Shift+M: across x)"),
+    ("Ctrl+C  /  V  /  D", "copy / paste at the joint / duplicate segments"),
     ("Delete", "remove the selected point"),
     ("C  /  L", "checkpoint on a joint / close or open the loop"),
     ("Ctrl+Z / Ctrl+Y", "undo / redo (a whole drag is one step)"),
@@ -62,7 +70,8 @@ EDITOR_KEYS = [
     ("Ctrl+Shift+S / Ctrl+N", "save as / new track"),
     ("Home  /  F", "view the whole track / the selected point"),
     ("Tab / F2", "race this track"),
-    ("Esc", "menu"),
+    ("Shift+Tab", "race from the selected joint (a test run)"),
+    ("Esc", "menu (with several points selected: keep just one)"),
 ]
 
 
@@ -114,6 +123,8 @@ class HudSystem(esper.Processor):
             hud.title = f"EDITOR — {name}{' •' if doc.dirty else ''}"
             hud.status = editor_status(doc, self.tool.selected, message)
             hud.help = EDITOR_KEYS if ui.show_help else None
+            hud.editor = editor_panel(doc, self.tool, KIND_COLORS, SELECTED_COLOR)
+            hud.piece = self.tool.pieces.panel(self.tool)
         else:
             hud.title = name
             if ui.show_help:

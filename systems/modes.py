@@ -63,6 +63,8 @@ class ModeSystem(esper.Processor):
 
     def _global_key(self, ev: Key) -> None:
         ui = self.ui
+        if ui.mode is Mode.EDITOR and self.tool.panel.typing:
+            return  # a value is being typed: Esc, Tab and the rest are the property panel's
         request = FILE_KEYS.get((ev.key, ev.ctrl))
         if ev.key == "s" and ev.ctrl and ev.shift:
             request = Request.SAVE_AS
@@ -76,14 +78,18 @@ class ModeSystem(esper.Processor):
         elif ev.key == "escape":
             if ui.show_help:
                 ui.show_help = False
+            elif ui.mode is Mode.EDITOR and self.tool.group.drop_extra(self.tool):
+                pass  # several points selected: Esc first keeps just the primary one
+            elif ui.mode is Mode.EDITOR and self.tool.pieces.active:
+                pass  # placing a piece: the editor's Esc cancels it
             else:
                 self.pause_menu()
+        elif ev.key in ("tab", "f2") and ev.shift and ui.mode is Mode.EDITOR:
+            self.bus.send(Requested(Request.RACE_FROM_HERE))
         elif ev.key in ("tab", "f2"):
             self.bus.send(Requested(Request.EDITOR if ui.mode is Mode.RACE else Request.RACE))
 
     # --- requests -----------------------------------------------------------------------------
-        elif ev.key in ("tab", "f2") and ev.shift and ui.mode is Mode.EDITOR:
-            self.bus.send(Requested(Request.RACE_FROM_HERE))
     def handle(self, request: Request) -> None:
         handlers = {
             Request.RACE: self.race,
@@ -100,10 +106,6 @@ class ModeSystem(esper.Processor):
         handler = handlers.get(request)
         if handler:
             handler()
-
-    def restart(self) -> None:
-        """The race again from the start line (the race system starts it on entering)."""
-        self.ui.switch(Mode.RACE)
 
     def race(self) -> None:
         """The whole track, from the start line."""
@@ -132,6 +134,10 @@ class ModeSystem(esper.Processor):
         self.ui.switch(Mode.RACE)
         self.document.status.show(f"test run from point {joint}: no records are kept "
                                   "(Tab: back to the editor)", 5.0)  # fmt: skip
+
+    def restart(self) -> None:
+        """The race again from the start line (the race system starts it on entering)."""
+        self.ui.switch(Mode.RACE)
 
     def _leave_editor(self) -> None:
         for event in self.tool.release():

@@ -13,8 +13,10 @@ import numpy as np
 import pygame
 
 from .buffers import GpuMesh
+from .editor_overlay import draw_panel
 from .gl import GL
 from .menu_layout import MIN_WIDTH, ROW_HALF, TITLE_Y, menu_layout, ui_scale
+from .piece_panel import draw_piece_panel
 from .scene import Hud, Minimap
 from .shaders import Program
 from .textfit import Fitted, fit_text
@@ -344,6 +346,10 @@ class HudRenderer:
             self._medal_row(hud.medals, w, h, k)
         if hud.replay:
             self._replay_bar(hud, w, h, k)
+        if hud.editor is not None:  # under the menu and the help
+            draw_panel(self, hud.editor, size)
+        if hud.piece is not None:
+            draw_piece_panel(self, hud.piece, size)
         if hud.browser or hud.settings or hud.results:
             from .menu_screens import draw_screens
 

@@ -105,6 +105,29 @@ class Hud:
     wrong_way: bool = False  # driving backwards along the track for a while: warn
     surface_warning: str | None = None  # a banner as the car drives onto ice
     minimap: Minimap | None = None  # the track from above with the car (and the ghost)
+    editor: EditorPanel | None = None  # the editor's values, snapping and marker legend
+    piece: PiecePanel | None = None  # the editor placing a piece: its kind and parameters
+
+
+@dataclass(frozen=True)
+class PiecePanel:
+    """The piece being placed in the editor (editor.piece_tool)."""
+
+    title: str  # "LOOP at point 12"
+    rows: list[tuple[str, str, bool]]  # (parameter, value, the row the arrow keys change)
+    note: str  # why the latest change did not fit, or ""
+    keys: tuple[str, ...]  # lines of key help
+
+
+@dataclass
+class EditorPanel:
+    """The editor's side panel: the selected point's values (rows: editor.property_panel's
+    PanelRow, empty with nothing selected), the snapping and view state, and what each marker
+    colour means."""
+
+    rows: list = field(default_factory=list)
+    modes: str = ""  # "grid 5 m · angle off · top view"
+    legend: list[tuple[tuple[float, float, float], str]] = field(default_factory=list)
 
 
 @dataclass
