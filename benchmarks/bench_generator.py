@@ -7,6 +7,10 @@ against the original 2012 algorithm (benchmarks/original.py: recursive De Castel
 and the per-sample quaternion nudge) with the same number of samples, and curve evaluation
 against the `bezier` library's `evaluate_multi`. Prints a table of medians and ratios, and
 whether the targets of issue 2 hold.
+
+Cross-sections (issue 10): the same segment rebuild and whole build on the same track with every
+point curled (a half-pipe, and curl running 0 → 360 → 0 round the track), against the flat road,
+measured interleaved in the same run; target: a curled segment within 1.5× of a flat one.
 """
 
 from __future__ import annotations
@@ -69,6 +73,47 @@ def pick_cubic(track) -> int:
     return next(k for k, s in enumerate(track.segments) if len(s) == 4)
 
 
+def paired_ms(fn_a, fn_b, repeat: int, warmup: int = 3) -> tuple[float, float]:
+    """Medians of two functions timed alternately, so both see the same machine load."""
+    for _ in range(warmup):
+        fn_a()
+        fn_b()
+    times_a, times_b = [], []
+    for _ in range(repeat):
+        for fn, times in ((fn_a, times_a), (fn_b, times_b)):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
+    return statistics.median(times_a) * 1e3, statistics.median(times_b) * 1e3
+
+
+def curled(track, curl_of):
+    """A copy of track whose point i has curl curl_of(i / points) degrees (walls as they are)."""
+    tr = track.copy()
+    for i, p in enumerate(tr.points):
+        p.curl = float(curl_of(i / len(tr.points)))
+    return tr
+
+
+def cross_section_rows(track, repeat: int) -> list[tuple[str, float, float, bool]]:
+    """(case, curled ms, flat ms, target met) for the curled variants of track."""
+    k = pick_cubic(track)
+    flat = TrackGeometry(track)
+    rows = []
+    for name, curl_of in (("half-pipe (curl 180)", lambda u: 180.0),
+                          ("road → tube → road", lambda u: 180.0 - 180.0 * np.cos(2 * np.pi * u))):
+        tr = curled(track, curl_of)
+        geom = TrackGeometry(tr)
+        ours, base = paired_ms(lambda geom=geom: geom.rebuild({k}), lambda: flat.rebuild({k}),
+                               repeat)  # fmt: skip
+        samples = len(geom.segments[k].samples.t)
+        rows.append((f"one segment, {name} ({samples} samples)", ours, base, ours <= 1.5 * base))
+        ours, base = paired_ms(lambda tr=tr: TrackGeometry(tr), lambda: TrackGeometry(track),
+                               max(5, repeat // 20))  # fmt: skip
+        rows.append((f"whole track, {name}", ours, base, True))
+    return rows
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("track", nargs="?", default=str(ROOT / "tracks" / "default.trk"))
@@ -125,7 +170,17 @@ def main() -> int:
               f"  {'ok' if target else 'MISSES TARGET'}")  # fmt: skip
     print("targets: one segment <= 0.5 ms, whole track <= 50 ms, >= 100x the original, "
           "curve evaluation no slower than bezier:", "all met" if ok else "NOT met")
-    return 0 if ok else 1
+
+    print(f"\n{'cross-sections, same run, interleaved':<44} {'curled ms':>10} {'flat ms':>12} "
+          f"{'ratio':>9}")  # fmt: skip
+    curl_ok = True
+    for name, ours, base, target in cross_section_rows(track, args.repeat):
+        curl_ok &= target
+        print(f"{name:<44} {ours:>10.4f} {base:>12.4f} {ours / base:>8.2f}x"
+              f"  {'' if 'whole' in name else 'ok' if target else 'MISSES TARGET'}")  # fmt: skip
+    print("target: a curled segment rebuilds within 1.5x of a flat one:",
+          "met" if curl_ok else "NOT met")
+    return 0 if ok and curl_ok else 1
 
 
 if __name__ == "__main__":

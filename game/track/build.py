@@ -230,7 +230,9 @@ class TrackGeometry:
         if not swept:
             return
         ks = sorted(swept)
-        parts = [(g.samples, g.up, g.right, g.rings) for g in (self.segments[k] for k in ks)]
+        # each profile corner once: an edge's second vertex is the next edge's first
+        parts = [(g.samples, g.up, g.right, g.rings[:, 0::2])
+                 for g in (self.segments[k] for k in ks)]  # fmt: skip
         bad = rules.first_broken(parts)
         if bad is None:
             return

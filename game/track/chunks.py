@@ -94,8 +94,9 @@ def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarra
     w_mid = 0.5 * (width[1:] + width[:-1])
     c = np.concatenate(([0.0], np.cumsum(np.diff(s) / w_mid)))
     count = max(1, int(round(c[-1])))
+    corners = rings[:, 0::2]  # every profile corner once (edge e's second vertex is e+1's first)
     if count == 1:  # a short segment (tracks of many short segments): one box, no cutting
-        flat = rings.reshape(-1, 3)
+        flat = corners.reshape(-1, 3)
         lo, hi = flat.min(axis=0), flat.max(axis=0)
         return [Chunk(segment=segment, first_ring=0, last_ring=n - 1, tri_start=0,
                       tri_count=(n - 1) * per_interval, center=0.5 * (lo + hi),
@@ -108,7 +109,7 @@ def make_chunks(segment: int, rings: np.ndarray, s: np.ndarray, width: np.ndarra
     ends = np.concatenate((bounds, [n - 1]))
 
     # Bounding spheres from each chunk's box (rings i0..i1 inclusive): they hold every vertex.
-    ring_lo, ring_hi = rings.min(axis=1), rings.max(axis=1)
+    ring_lo, ring_hi = corners.min(axis=1), corners.max(axis=1)
     lo = np.minimum(np.minimum.reduceat(ring_lo, starts), ring_lo[ends])
     hi = np.maximum(np.maximum.reduceat(ring_hi, starts), ring_hi[ends])
     centers = 0.5 * (lo + hi)

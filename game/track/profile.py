@@ -99,95 +99,80 @@ _RING_POLY = np.stack((np.arange(POLYGON), (np.arange(POLYGON) + 1) % POLYGON), 
 _FRACTION = np.arange(_N + 1) / _N - 0.5  # arc points: a / w
 
 
-def _sinc(x: np.ndarray) -> np.ndarray:
-    """sin(x) / x, exactly 1 at 0."""
-    return np.sinc(x / np.pi)
-
-
 def arc_angle(curl_rad: np.ndarray, width: np.ndarray) -> np.ndarray:
-    """The arc's angle: the curl, stopped short of a full turn by the seam between the lips."""
-    limit = 2.0 * np.pi / (1.0 + 4.0 * (MIN_LIP + SEAM_GAP) / width)
-    return np.clip(curl_rad, 0.0, limit)
+    """The arc's angle: the curl (0 counts as 1e-12, the flat road's limit), stopped short of
+    a full turn by the seam between the lips."""
+    limit = (2.0 * np.pi) * width / (width + 4.0 * (MIN_LIP + SEAM_GAP))
+    return np.minimum(np.maximum(curl_rad, 1e-12), limit)
+
+
+def _normal_table() -> tuple[np.ndarray, np.ndarray]:
+    """Every ring vertex's normal is ± one of the arc's normals n_k (k = 0..N) or ± one of its
+    directions d_k (k + N + 1): (index, sign) per ring vertex."""
+    n_, d_ = (lambda k: k), (lambda k: _N + 1 + k)
+    faces = [(n_(k), n_(k + 1), 1.0) for k in range(_N)]  # road: smooth
+    faces += [(d_(_N),) * 2 + (-1.0,), (n_(_N),) * 2 + (1.0,), (d_(_N),) * 2 + (1.0,)]  # wall
+    faces += [(n_(_N),) * 2 + (-1.0,)]  # outer bottom to the skin: the skin's normal
+    faces += [(n_(k), n_(k - 1), -1.0) for k in range(_N, 0, -1)]  # skin: smooth
+    faces += [(n_(0),) * 2 + (-1.0,)]
+    faces += [(d_(0),) * 2 + (-1.0,), (n_(0),) * 2 + (1.0,), (d_(0),) * 2 + (1.0,)]  # wall
+    index = np.array([(a, b) for a, b, _ in faces]).reshape(-1)
+    sign = np.repeat([sg for _, _, sg in faces], 2)
+    return index, sign[None, :, None]
+
+
+_NORMAL_INDEX, _NORMAL_SIGN = _normal_table()
+_OUTWARD = np.array([1.0, -1.0])[None, :, None]  # right end: along the arc; left: against it
 
 
 def section(width, curl_rad, walls):
-    """The profile at n samples: (xy (n, POLYGON, 2), normals (n, RING, 2), u (n, RING)), in
-    the frame's (right, up) plane. width (n,), curl_rad (n,) radians, walls (n, 2) metres."""
-    n = len(width)
+    """The profile at n samples in the frame's (right, up) plane: (polygon (n, POLYGON, 2),
+    ring positions (n, RING, 2), ring normals (n, RING, 2)). width (n,), curl_rad (n,)
+    radians, walls (n, 2) left and right heights in metres."""
     theta = arc_angle(curl_rad, width)
+    radius = width / theta
     phi = theta[:, None] * _FRACTION[None, :]  # (n, N+1)
-    a = width[:, None] * _FRACTION[None, :]
-    half = 0.5 * phi
     sin_p, cos_p = np.sin(phi), np.cos(phi)
-    xy = np.empty((n, POLYGON, 2))
-    px = xy[:, _P, 0] = a * _sinc(phi)
-    py = xy[:, _P, 1] = a * half * _sinc(half) ** 2
-    xy[:, _S, 0] = px + DECK_DEPTH * sin_p  # the skin: P - D·n with n = (-sin φ, cos φ)
-    xy[:, _S, 1] = py - DECK_DEPTH * cos_p
-    s, c = sin_p[:, -1], cos_p[:, -1]  # at the right end; the left end is its mirror image
-    lips = _wall_sizes(px[:, -1], s, c, walls)
-    for side, (h, t) in enumerate(lips):
-        sign = 1.0 if side == 1 else -1.0  # right: +x; the left wall is mirrored in x
-        ex, ey = sign * px[:, -1], py[:, -1]
-        tx, ty = sign * c, s  # outward along the arc at that end
-        nx, ny = -sign * s, c  # the arc's normal there (toward the road's up)
-        inner = (ex + h * nx, ey + h * ny)
-        outer = (inner[0] + t * tx, inner[1] + t * ty)
-        bottom = (ex + t * tx - DECK_DEPTH * nx, ey + t * ty - DECK_DEPTH * ny)
-        order = (inner, outer, bottom) if side == 1 else (bottom, outer, inner)
-        for idx, (vx, vy) in zip(_WR if side == 1 else _WL, order, strict=True):
-            xy[:, idx, 0], xy[:, idx, 1] = vx, vy
-    return xy, _normals(sin_p, cos_p), _U
+    frame = np.empty((len(width), 2 * _N + 2, 2))  # arc normals n_k, then directions d_k
+    frame[:, : _N + 1, 0] = -sin_p
+    frame[:, : _N + 1, 1] = cos_p
+    frame[:, _N + 1 :, 0] = cos_p
+    frame[:, _N + 1 :, 1] = sin_p
+    arc = np.empty((len(width), _N + 1, 2))
+    x = arc[:, :, 0] = radius[:, None] * sin_p  # r·sin φ
+    arc[:, :, 1] = x * sin_p / (1.0 + cos_p)  # r·(1 − cos φ), exact near φ = 0
+    normal = frame[:, : _N + 1]
+    skin = arc - DECK_DEPTH * normal
+    # The wall blocks, right then left: outward along the arc at each end, its normal there.
+    ends = arc[:, _N::-_N]  # (n, 2, 2): right, left
+    n_end = normal[:, _N::-_N]
+    t_end = frame[:, 2 * _N + 1 : _N : -_N] * _OUTWARD
+    height, thick = _wall_sizes(arc[:, _N, 0], sin_p[:, _N], cos_p[:, _N], walls[:, ::-1])
+    inner = ends + height[:, :, None] * n_end
+    across = thick[:, :, None] * t_end
+    outer = inner + across
+    bottom = ends + across - DECK_DEPTH * n_end
+    polygon = np.concatenate((arc, inner[:, :1], outer[:, :1], bottom[:, :1], skin[:, ::-1],
+                              bottom[:, 1:], outer[:, 1:], inner[:, 1:]), axis=1)  # fmt: skip
+    return polygon, polygon[:, _RING_POLY], _NORMAL_SIGN * frame[:, _NORMAL_INDEX]
 
 
 def _wall_sizes(end_x, s, c, walls):
-    """(height, thickness) of the left and right wall blocks after fading.
+    """(height, thickness), each (n, 2) in the order of `walls`, of the wall blocks after fading.
 
     A block of height H and thickness T at the right end has its leftmost corner at
-    x = (r − H)·sin φe + min(0, T·cos φe); it must stay at least half the seam right of x = 0.
-    Both sizes scale from MIN_LIP toward their full size by one factor, the largest that fits.
+    x = (r − H)·sin φe + min(0, T·cos φe); it must stay at least half the seam right of x = 0
+    (the left block is its mirror image). Both sizes grow from MIN_LIP toward their full size
+    by one factor, the largest that fits.
     """
-    c_neg = np.minimum(c, 0.0)
-    room = end_x - MIN_LIP * s + c_neg * MIN_LIP - 0.5 * SEAM_GAP
+    c_neg = np.minimum(c, 0.0)[:, None]
+    room = (end_x - MIN_LIP * s - 0.5 * SEAM_GAP)[:, None] + c_neg * MIN_LIP
+    h_extra = np.maximum(walls - MIN_LIP, 0.0)
     t_extra = WALL_THICKNESS - MIN_LIP
-    out = []
-    for side in (0, 1):
-        h_extra = np.maximum(walls[:, side] - MIN_LIP, 0.0)
-        need = h_extra * s - c_neg * t_extra
-        fade = np.ones_like(s)
-        np.divide(room, need, out=fade, where=need > 1e-12)
-        fade = np.clip(fade, 0.0, 1.0)
-        out.append((MIN_LIP + fade * h_extra, MIN_LIP + fade * t_extra))
-    return out
-
-
-def _normals(sin_p, cos_p):
-    """(n, RING, 2) vertex normals: the arc's own on the road and (reversed) on the skin,
-    each wall face's on the walls."""
-    n = len(sin_p)
-    out = np.empty((n, ARC.ring, 2))
-    road = np.stack((-sin_p, cos_p), axis=2)  # (n, N+1, 2)
-    out[:, 0 : 2 * _N : 2] = road[:, :-1]  # edge k: from P_k to P_k+1
-    out[:, 1 : 2 * _N : 2] = road[:, 1:]
-    right, left = road[:, -1], road[:, 0]
-    t_right = np.stack((right[:, 1], -right[:, 0]), axis=1)  # outward tangent at the right end
-    t_left = np.stack((-left[:, 1], left[:, 0]), axis=1)
-    e = _N
-    for face in (-t_right, right, t_right):  # right wall: inner face, top, outer face
-        out[:, 2 * e : 2 * e + 2] = face[:, None]
-        e += 1
-    out[:, 2 * e : 2 * e + 2] = -right[:, None]  # outer bottom to the skin: the skin's normal
-    e += 1
-    skin = -road[:, ::-1]  # S_N .. S_0
-    out[:, 2 * e : 2 * (e + _N) : 2] = skin[:, :-1]
-    out[:, 2 * e + 1 : 2 * (e + _N) : 2] = skin[:, 1:]
-    e += _N
-    out[:, 2 * e : 2 * e + 2] = -left[:, None]
-    e += 1
-    for face in (t_left, left, -t_left):  # left wall: outer face, top, inner face
-        out[:, 2 * e : 2 * e + 2] = face[:, None]
-        e += 1
-    return out
+    need = h_extra * s[:, None] - c_neg * t_extra
+    fade = np.minimum(room / np.maximum(need, 1e-12), 1.0)  # need 0: nothing to fade
+    np.maximum(fade, 0.0, out=fade)
+    return MIN_LIP + fade * h_extra, MIN_LIP + fade * t_extra
 
 
 def _u_template() -> np.ndarray:
@@ -205,13 +190,8 @@ def _u_template() -> np.ndarray:
     return u
 
 
-_U = _u_template()
+RING_U = _u_template()
 RING_KIND = np.repeat(ARC.edge_kind, 2).astype(np.uint8)  # material per ring vertex
-
-
-def ring_xy(xy: np.ndarray) -> np.ndarray:
-    """(n, RING, 2): the polygon's vertices as ring vertices (each edge its own two)."""
-    return xy[:, _RING_POLY]
 
 
 def _cap_triangles() -> np.ndarray:

@@ -189,14 +189,14 @@ def _sweep_arc(position, right, up, width, s, cap_start, cap_end, curl, walls):
     """The curled profile (profile.py) swept along the samples: same layout rules as the flat
     one (each profile edge its own two vertices, strip triangles, optional end caps)."""
     n = len(position)
-    xy, nrm2, u = profile.section(width, curl, walls)
-    ring2 = profile.ring_xy(xy)  # (n, RING, 2)
-    rings = (position[:, None, :] + ring2[:, :, 0, None] * right[:, None, :]
-             + ring2[:, :, 1, None] * up[:, None, :])  # fmt: skip
-    normals = nrm2[:, :, 0, None] * right[:, None, :] + nrm2[:, :, 1, None] * up[:, None, :]
+    xy, ring2, normal2 = profile.section(width, curl, walls)
     ring = ARC.ring
+    frame = np.stack((right, up), axis=1)  # (n, 2, 3): (right, up) plane → world
+    both = np.concatenate((ring2, normal2), axis=1) @ frame  # positions, normals: one product
+    rings = position[:, None, :] + both[:, :ring]
+    normals = both[:, ring:]
     uv = np.empty((n, ring, 2), np.float32)
-    uv[:, :, 0] = u[None, :]
+    uv[:, :, 0] = profile.RING_U[None, :]
     uv[:, :, 1] = s[:, None]
     parts = [(rings.reshape(-1, 3), normals.reshape(-1, 3), uv.reshape(-1, 2),
               np.tile(profile.RING_KIND, n), strip_indices(n - 1, ARC))]  # fmt: skip
@@ -218,6 +218,9 @@ def _sweep_arc(position, right, up, width, s, cap_start, cap_end, curl, walls):
             (tris + count).astype(np.uint32),
         ))  # fmt: skip
         count += len(corners)
+    if len(parts) == 1:  # no caps: no concatenation
+        pos, nrm, tex, material, indices = parts[0]
+        return Mesh(pos.astype(np.float32), nrm.astype(np.float32), tex, material, indices), rings
     mesh = Mesh(
         np.concatenate([p[0] for p in parts]).astype(np.float32),
         np.concatenate([p[1] for p in parts]).astype(np.float32),
