@@ -154,6 +154,10 @@ class PasteRun(_Structural):
         # Where the rest of the track goes (computed before any index moves).
         carried = self._carry(track, j, rest, pj, end, turn)
         before = next((seg[-2] for seg in segs if seg[-1] == j), None)
+        # On a loop a straight or a quadratic whose ends turn by different amounts would bend
+        # at its joints: given as moves (to where they are), the handles beside them follow.
+        settle = {i for k in rest if track.closed and len(segs[k]) <= 3
+                  for i in (segs[k][0], segs[k][-1])} - {j, segs[0][0]}  # fmt: skip
         # New points right after the joint, in driving order; the run's first point is j.
         q, r = j + 1, len(run.points) - 1
         for m, p in enumerate(run.points[1:]):
@@ -173,9 +177,7 @@ class PasteRun(_Structural):
         lead = {end_index - 1}  # the run's last handle: the rest's first handle follows it
         if before is not None:
             lead.add(shift(before))  # the track's handle into the joint: the run's follows
-        if track.closed and rest:  # where a straight or a quadratic bent, its handles settle
-            lead.update(shift(i) for k in rest if len(segs[k]) <= 3 for i in segs[k][1:-1])
-        log.move(track, {}, lead)
+        log.move(track, {i: track.points[i].pos for i in sorted(map(shift, settle))}, lead)
         self.new_index = end_index
         self.new_points = {j, *range(q, q + r)}
 

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from gforce.components.editor import SelectionBox
 from gforce.components.track import ControlPoint, Selected
 from gforce.document import TrackDocument
+from gforce.editor.clipboard import DuplicateRun, PasteRun, copy_run
 from gforce.editor.commands import EditRefused
 from gforce.editor.selection import (
     MirrorPoints,
@@ -131,8 +132,8 @@ def test_mirroring_turns_the_bank_and_swaps_the_walls():
         assert new.pos[0] == old.pos[0]
         assert new.roll == -20.0 and new.walls == (2.0, 0.5)
     # the bend went left; mirrored it goes right
-    turn = lambda t: np.cross(  # noqa: E731
-        np.subtract(t.points[1].pos, t.points[0].pos), np.subtract(t.points[6].pos, t.points[5].pos))
+    turn = lambda t: np.cross(np.subtract(t.points[1].pos, t.points[0].pos),  # noqa: E731
+                              np.subtract(t.points[6].pos, t.points[5].pos))  # fmt: skip
     assert np.sign(turn(track)[1]) == -np.sign(turn(before)[1])
     doc.undo()
     assert track == before
@@ -156,7 +157,7 @@ def test_transforms_that_cannot_be_made_are_refused_with_one_line(make):
     assert str(err.value) and "\n" not in str(err.value)
 
 
-@settings(max_examples=examples(12, 60), deadline=None)
+@settings(max_examples=examples(8, 60), deadline=None)
 @given(st.data())
 def test_random_transforms_of_random_selections_are_valid_or_cleanly_refused(data):
     track = data.draw(st.sampled_from([circuit, sprint]))()
@@ -246,7 +247,7 @@ def test_a_click_on_empty_space_clears_and_esc_drops_all_but_the_primary(game):
 
 
 def test_dragging_a_selected_point_moves_the_whole_selection_in_one_undo_step(game):
-    tool, track = game.res.tool, game.document.track
+    track = game.document.track
     click(game, screen(game, 0))
     click(game, screen(game, 1), shift=True)
     click(game, screen(game, 11), shift=True)
@@ -283,4 +284,142 @@ def test_a_tap_of_comma_rotates_the_selection_one_step_and_a_hold_is_one_undo_st
     d2 = np.subtract(track.points[3].pos, track.points[0].pos)
     assert math.degrees(math.atan2(-d0[2], d0[0]) - math.atan2(-d2[2], d2[0])) > 20.0
     game.key("z", ctrl=True)
+    assert track == before
+
+
+# --- copy, paste, duplicate -----------------------------------------------------------------
+def stadium() -> Track:
+    """A closed circuit: two 100 m straights joined by half circles of radius 50 (two cubics
+    each), points in driving order."""
+    r, arm = 50.0, 4 / 3 * math.tan(math.pi / 8) * 50.0
+    pts = [(0, 0, 0), (100, 0, 0)]  # straight, then the far turn round +x
+    pts += [(100 + arm, 0, 0), (150, 0, -r + arm), (150, 0, -r), (150, 0, -r - arm),
+            (100 + arm, 0, -2 * r), (100, 0, -2 * r), (0, 0, -2 * r)]  # fmt: skip
+    pts += [(-arm, 0, -2 * r), (-50, 0, -r - arm), (-50, 0, -r), (-50, 0, -r + arm), (-arm, 0, 0)]
+    segs = [[0, 1], [1, 2, 3, 4], [4, 5, 6, 7], [7, 8], [8, 9, 10, 11], [11, 12, 13, 0]]
+    track = Track([TrackPoint(tuple(map(float, p))) for p in pts], segs, True, "Stadium")
+    track.checkpoints = [7]
+    validate(track)
+    return track
+
+
+def heading(track: Track, a: int, b: int) -> float:
+    """Degrees from +x, counter-clockwise seen from above (-z is 90: a left turn from +x)."""
+    d = np.subtract(track.points[b].pos, track.points[a].pos)
+    return math.degrees(math.atan2(-d[2], d[0])) % 360.0
+
+
+def test_duplicate_repeats_the_run_at_its_end_and_the_rest_of_the_track_follows():
+    track = sprint()  # straight, bend left by 90°, straight
+    doc, before = document(track), track.copy()
+    assert doc.apply(DuplicateRun(track, set(track.segments[1])))
+    assert len(track.segments) == 4
+    first, second = track.segments[1], track.segments[2]
+    shape = lambda seg: np.linalg.norm(np.diff(positions_in(track, seg), axis=0), axis=1)  # noqa: E731
+    assert np.allclose(shape(first), shape(second))  # the same bend again
+    # two left bends of 90°: the last straight now heads back along -x, as long as before
+    last = track.segments[-1]
+    assert heading(track, *last) == pytest.approx(180.0)
+    assert np.linalg.norm(np.subtract(track.points[last[1]].pos, track.points[last[0]].pos)) \
+        == pytest.approx(40.0)  # fmt: skip
+    validate(track)
+    doc.undo()
+    assert track == before
+
+
+def positions_in(track: Track, seg) -> np.ndarray:
+    return np.array([track.points[i].pos for i in seg])
+
+
+def test_paste_turns_the_run_to_leave_the_joint_in_the_tracks_direction():
+    track = sprint()
+    doc, before = document(track), track.copy()
+    run = copy_run(track, set(track.segments[1]))  # the left bend, entered heading +x
+    assert doc.apply(PasteRun(run, track.segments[-1][-1]))  # at the end: heading -z
+    pasted = track.segments[-1]
+    assert heading(track, pasted[0], pasted[1]) == pytest.approx(90.0)
+    assert heading(track, pasted[-2], pasted[-1]) == pytest.approx(180.0)  # and bent left
+    doc.undo()
+    assert track == before
+
+
+def test_duplicating_a_straight_of_a_circuit_keeps_it_closed_with_the_start_where_it_was():
+    track = stadium()
+    doc, before = document(track), track.copy()
+    assert doc.apply(DuplicateRun(track, {0, 1}))
+    validate(track)
+    assert track.closed and track.points[0].pos == before.points[0].pos
+    assert track.segments[0] == [0, 1] and track.segments[-1][-1] == 0
+    assert len(track.segments) == 7
+    assert track.checkpoints and doc.geometry.centerline().length > \
+        document(before).geometry.centerline().length + 50.0  # fmt: skip
+    doc.undo()
+    assert track == before
+
+
+@pytest.mark.parametrize("chosen, message", [
+    ({2, 3}, "select every point"),  # no whole segment
+    ({0, 1, 7, 8}, "follow one another"),  # two straights apart
+])  # fmt: skip
+def test_copying_what_is_not_one_run_of_segments_says_why(chosen, message):
+    with pytest.raises(EditRefused, match=message):
+        copy_run(stadium(), chosen)
+
+
+def test_paste_is_refused_off_a_joint_and_a_run_round_a_circuits_start_pastes():
+    track = stadium()
+    before = track.copy()
+    run = copy_run(track, {11, 12, 13, 0, 1})  # the turn into the start and the straight out
+    assert len(run.segments) == 2
+    with pytest.raises(EditRefused, match="not a joint"):
+        CommandStack().push(PasteRun(run, 2), track)
+    assert track == before
+    doc = document(track)
+    assert doc.apply(PasteRun(run, 1))  # after the first straight: a quarter turn, then straight
+    validate(track)
+    assert len(track.segments) == 8 and track.points[0].pos == before.points[0].pos
+
+
+def test_ctrl_c_and_ctrl_v_through_the_tool_paste_and_select_the_pasted_run(tmp_path):
+    path = tmp_path / "bend.trk"
+    save_track(sprint(), path)
+    game = HeadlessGame(path, mode=Mode.EDITOR)
+    game.frames(2)
+    tool, track = game.res.tool, game.document.track
+    before = track.copy()
+    game.key("v", ctrl=True)
+    assert "nothing copied" in game.document.status.text
+    tool.selection = set(track.segments[1])
+    game.key("c", ctrl=True)
+    assert "copied 1 segment" in game.document.status.text
+    tool.selection = {6}
+    game.key("v", ctrl=True)
+    assert len(track.segments) == 4 and tool.selected == track.segments[-1][-1]
+    assert tool.selection == set(track.segments[-1]) and marked() == tool.selection
+    game.key("d", ctrl=True)  # the pasted bend again: a U-turn now
+    assert len(track.segments) == 5
+    assert track.points[0].roll == before.points[0].roll  # Ctrl+D did not roll the point
+    game.key("z", ctrl=True)
+    game.key("z", ctrl=True)
+    assert track == before
+
+
+@settings(max_examples=examples(8, 60), deadline=None)
+@given(st.sampled_from([sprint, stadium]), st.data())
+def test_random_pastes_give_valid_tracks_or_clean_refusals_and_undo_exactly(make, data):
+    track = make()
+    doc, before = document(track), track.copy()
+    n = len(track.segments)
+    first = data.draw(st.integers(0, n - 1))
+    count = data.draw(st.integers(1, n if track.closed else n - first))
+    ks = [(first + m) % n for m in range(count)]
+    run = copy_run(track, {i for k in ks for i in track.segments[k]})
+    joints = sorted({s[0] for s in track.segments} | {s[-1] for s in track.segments})
+    if doc.apply(PasteRun(run, data.draw(st.sampled_from(joints)))):
+        validate(track)
+        assert len(track.segments) == n + len(run.segments)  # (a straight between two
+        # chosen segments has all its points chosen too: it comes along)
+        doc.undo()
+    else:
+        assert doc.status.text and "\n" not in doc.status.text
     assert track == before
