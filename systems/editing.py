@@ -9,6 +9,7 @@ import esper
 import numpy as np
 
 from gforce.components.sketch import SketchStroke
+from gforce.components.editor import SelectionBox
 from gforce.components.track import ControlPoint, Selected
 from gforce.editor.sketch_tool import SKETCH_KEY
 from gforce.events import (
@@ -26,7 +27,7 @@ from gforce.state import Mode
 
 class EditorSystem(esper.Processor):
     """Editor mode: pointer and keys → the tool → edit events. Picks ControlPoint entities
-    and keeps the Selected tag on the one the tool works on."""
+    and keeps the Selected tag on the points the tool works on (and the box being drawn)."""
 
     def __init__(self, ui, intents, input_state, view, clock, tool, bus, stats):
         self.ui, self.intents, self.input, self.view = ui, intents, input_state, view
@@ -42,6 +43,7 @@ class EditorSystem(esper.Processor):
             self.send(tool.release())  # the mouse went to a dialog or the race: let go
             self._mark_selected()
             self._show_stroke()
+            self._show_box(None)
             return
         camera = self.view.camera
         for intent in self.intents:
@@ -60,8 +62,10 @@ class EditorSystem(esper.Processor):
             elif isinstance(intent, Key):
                 self.send(tool.key(intent))
         self.send(tool.held(self.input.held, self.input.ctrl, self.clock.dt))
+        self.send(tool.group.held(tool, self.input.held, self.clock.dt))  # transform repeats
         self._mark_selected()
         self._show_stroke()
+        self._show_box(camera)
 
     def send(self, events) -> None:
         for event in events:
@@ -74,16 +78,37 @@ class EditorSystem(esper.Processor):
         return np.array([cp.position for _, cp in points], dtype=np.float64).reshape(-1, 3)
 
     def _mark_selected(self) -> None:
-        selected = self.tool.selected
-        for ent, _ in list(esper.get_component(Selected)):
+        chosen, primary = self.tool.selection, self.tool.selected
+        for ent, tag in list(esper.get_component(Selected)):
             cp = esper.try_component(ent, ControlPoint)
-            if cp is None or cp.index != selected:
+            if cp is None or cp.index not in chosen:
                 esper.remove_component(ent, Selected)
-        if selected is None:
+            else:
+                tag.primary = cp.index == primary
+        if not chosen:
             return
         for ent, cp in esper.get_component(ControlPoint):
-            if cp.index == selected and not esper.has_component(ent, Selected):
-                esper.add_component(ent, Selected())
+            if cp.index in chosen and not esper.has_component(ent, Selected):
+                esper.add_component(ent, Selected(primary=cp.index == primary))
+
+    def _show_box(self, camera) -> None:
+        """The SelectionBox entity while a box select is drawn: its corners just in front of
+        the camera, so the outline lies over everything."""
+        box = self.tool.group.box if self.ui.mode is Mode.EDITOR else None
+        found = esper.get_component(SelectionBox)
+        if box is None or camera is None:
+            for ent, _ in list(found):
+                esper.delete_entity(ent, immediate=True)
+            return
+        (x0, y0), (x1, y1) = box
+        corners = []
+        for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1)):
+            origin, direction = camera.screen_ray(x, y)
+            corners.append(np.asarray(origin) + np.asarray(direction) * camera.near * 4.0)
+        if found:
+            found[0][1].corners = np.array(corners)
+        else:
+            esper.create_entity(SelectionBox(np.array(corners)))
 
 
     def _show_stroke(self) -> None:

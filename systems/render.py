@@ -7,6 +7,7 @@ import esper
 import numpy as np
 
 from gforce.components.car import Car
+from gforce.components.editor import SelectionBox
 from gforce.components.race import Checkpoint
 from gforce.components.sketch import SketchStroke
 from gforce.components.track import (
@@ -68,11 +69,11 @@ def editor_overlays(checkpoint_joints) -> list:
     colors = np.array([KIND_COLORS[cp.kind] for _, cp in points])
     sizes = np.array([16.0 if cp.kind in (PointKind.JOINT, PointKind.END) else 13.0
                       for _, cp in points])  # fmt: skip
-    for ent, _ in esper.get_component(Selected):
+    for ent, tag in esper.get_component(Selected):
         cp = esper.try_component(ent, ControlPoint)
         if cp is not None and cp.index < len(points):
             colors[cp.index] = SELECTED_COLOR
-            sizes[cp.index] = 20.0
+            sizes[cp.index] = 20.0 if tag.primary else 17.0
     segments = sorted(esper.get_component(Segment), key=lambda ec: ec[1].index)
     pairs = [pos[list(ab)] for _, seg in segments for ab in zip(seg.points[:-1], seg.points[1:],
                                                                 strict=True)]  # fmt: skip
@@ -84,6 +85,8 @@ def editor_overlays(checkpoint_joints) -> list:
         out.append(Markers(pos[joints] + FLAG_LIFT, np.tile((0.2, 1.0, 0.4), (len(joints), 1)),
                            10.0))  # fmt: skip
     out.append(Markers(pos, colors, sizes))
+    for _, box in esper.get_component(SelectionBox):  # a box select being drawn
+        out.append(Lines(box.corners, (1.0, 0.2, 1.0, 0.9), 1.5, closed=True))
     for _, stroke in esper.get_component(SketchStroke):  # a path being sketched (K+drag)
         out.append(Lines(stroke.points, SKETCH_COLOR, 3.0))
     return out
