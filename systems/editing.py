@@ -8,8 +8,8 @@ import time
 import esper
 import numpy as np
 
-from gforce.components.sketch import SketchStroke
 from gforce.components.editor import SelectionBox
+from gforce.components.sketch import SketchStroke
 from gforce.components.track import ControlPoint, Selected
 from gforce.editor.sketch_tool import SKETCH_KEY
 from gforce.events import (
