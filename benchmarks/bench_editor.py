@@ -8,6 +8,9 @@ injected pygame events, as a user would:
   with nothing happening;
 - latency from the moment the drag event is handled to the rebuilt mesh on the GPU (after
   the renderer's upload and a glFinish), against a full TrackGeometry build of the track;
+- the same drag with grid snapping on, against the plain drag; and the check a drag stopped
+  at a fold makes once a frame (where the track would break, drawn in red), against the
+  drag's latency;
 - undo and redo of every kind of command: the track document's `undo()` / `redo()` (which
   rebuild the geometry they touch) plus the entity and GPU update they trigger (up to a
   glFinish), against the same full build.
@@ -155,6 +158,28 @@ class Bench:
         assert not refused, f"the drag was refused: {refused[0] if refused else ''}"
         return out, list(self.stats.latency_ms)
 
+    def stopped_drag(self, handle: int, repeats: int) -> list[float]:
+        """A drag stopped where the track last built, the cursor past it: the once-a-frame
+        check of where the move would break the track (the red marks), in ms."""
+        from gforce.editor.commands import MovePoints
+        from gforce.editor.drag_warnings import would_break
+
+        track, geom = self.document.track, self.document.geometry
+        p0 = np.array(track.points[handle].pos)
+        joint = np.array(track.points[self.joint_of(handle)].pos)
+        for reach in (1.5, 2.0, 3.0, 4.0):  # past the joint: the turn folds
+            move = MovePoints(track, {handle: tuple(joint + (joint - p0) * reach)})
+            if would_break(geom, move):
+                break
+        else:
+            raise AssertionError("no move past the joint breaks the track")
+        out = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            would_break(geom, move)
+            out.append((time.perf_counter() - t0) * 1e3)
+        return out
+
     def settle(self) -> float:
         """The rebuild (and upload) of whatever changed, as the next frame would run it."""
         t0 = time.perf_counter()
@@ -268,6 +293,12 @@ def run(size, frames: int, repeats: int) -> int:
     drag_frames, latency = bench.drag(handle, frames)
     bench.document.undo()
     bench.settle()
+    bench.game.res.tool.snapping.grid = 1.0  # the same drag with grid snapping on
+    _, snapped = bench.drag(handle, frames)
+    bench.game.res.tool.snapping.grid = 0.0
+    bench.document.undo()
+    bench.settle()
+    stopped = bench.stopped_drag(handle, repeats)
 
     rows = []
     made, append = commands(track)
@@ -302,6 +333,9 @@ def run(size, frames: int, repeats: int) -> int:
     line("frame, idle editor (ms)", idle, None, None, "")
     line("frame, dragging a handle (ms)", drag_frames, TARGET_FRAME_P99, idle_p99, "idle p99")
     line("drag event -> mesh on GPU (ms)", latency, TARGET_DRAG_P99, full_ms, "full build")
+    ok &= pct(snapped, 99) <= TARGET_DRAG_P99
+    line("  the same, grid snap 1 m (ms)", snapped, TARGET_DRAG_P99, lat_p99, "plain p99")
+    line("stopped drag: where it breaks (ms)", stopped, None, lat_p99, "drag p99")
     line("full TrackGeometry build (ms)", full, None, None, "")
     for name, undo, redo in rows:
         both = undo + redo

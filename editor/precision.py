@@ -16,11 +16,10 @@ WALL_PRESETS = (0.0, 1.0, 2.0, 5.0)  # metres, both sides
 GRID_KEY, ANGLE_KEY, TOP_KEY = "g", "h", "t"
 CURL_KEY, WALLS_KEY, SURFACE_KEY = "u", "j", "v"
 POINT_KEYS = (CURL_KEY, WALLS_KEY, SURFACE_KEY) + CONFIRM  # these need a selected point
-KEY_ROWS = [
-    ("G  /  H", "grid snap (off, 1 m, 5 m) / angle snap 15°"),
-    ("T", "top view (again: back to the view before)"),
-    ("Enter, click a field", "type a value (Up Down: field, Enter applies, Esc cancels)"),
-    ("U  /  J  /  V", "curl 0-180-360 / wall heights / segment surface (Shift: back)"),
+KEY_ROWS = [  # the F1 help's rows for these keys
+    ("G  /  H  /  T", "grid snap (off, 1 m, 5 m) / angle snap 15° / top view"),
+    ("Enter, click a value", "type it in the panel (Up Down: field, Esc cancels)"),
+    ("U  /  J  /  V", "curl 0·180·360 / wall heights / segment surface (Shift: back)"),
 ]
 
 

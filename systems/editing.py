@@ -24,6 +24,8 @@ from gforce.events import (
 from gforce.intents import Key, PointerDown, PointerMove, PointerUp, Wheel
 from gforce.state import Mode
 
+from .editor_clarity import panel_click, shown_for_picking, sync_warning
+
 
 class EditorSystem(esper.Processor):
     """Editor mode: pointer and keys → the tool → edit events. Picks ControlPoint entities
@@ -41,15 +43,20 @@ class EditorSystem(esper.Processor):
         tool = self.tool
         if self.ui.mode is not Mode.EDITOR or self.ui.modal:
             self.send(tool.release())  # the mouse went to a dialog or the race: let go
+            sync_warning(None)
             self._mark_selected()
-            self._show_stroke()
             self._show_box(None)
+            self._show_stroke()
             return
         camera = self.view.camera
         for intent in self.intents:
+            if (isinstance(intent, PointerDown) and intent.button == 1
+                    and panel_click(tool, intent.pos, self.view.size)):  # fmt: skip
+                continue  # a value row of the property panel: type into it
             if isinstance(intent, PointerDown) and camera is not None:
                 self.send(tool.pointer_down(intent, camera, "e" in self.input.held,
-                                            points=self.point_positions(),
+                                            points=shown_for_picking(self.point_positions(),
+                                                                     camera),
                                             sketch_held=SKETCH_KEY in self.input.held))  # fmt: skip
             elif isinstance(intent, PointerMove) and camera is not None:
                 if tool.dragging_point and self.stats.edit_started is None:
@@ -62,10 +69,13 @@ class EditorSystem(esper.Processor):
             elif isinstance(intent, Key):
                 self.send(tool.key(intent))
         self.send(tool.held(self.input.held, self.input.ctrl, self.clock.dt))
+        self.send(tool.drag_check())  # a stopped drag: where it would break, or it goes on
+        sync_warning(tool.warnings)
+        tool.frame_update(self.view.size, self.clock.dt)
         self.send(tool.group.held(tool, self.input.held, self.clock.dt))  # transform repeats
         self._mark_selected()
-        self._show_stroke()
         self._show_box(camera)
+        self._show_stroke()
 
     def send(self, events) -> None:
         for event in events:

@@ -25,6 +25,7 @@ from gforce.gfx.scene import Gate, Lines, Markers
 from gforce.state import Mode
 
 from .camera import interpolated_pose
+from .editor_clarity import marker_sizes, warning_overlays
 
 KIND_COLORS = {
     PointKind.END: (1.0, 0.25, 0.2),  # start/finish line and open ends
@@ -59,9 +60,10 @@ def gates() -> list[Gate]:
             for _, cp in found]  # fmt: skip
 
 
-def editor_overlays(checkpoint_joints) -> list:
+def editor_overlays(checkpoint_joints, camera=None) -> list:
     """Markers on the ControlPoint entities (the Selected one highlighted), the control
-    polygon of every Segment entity, and a flag over each checkpoint joint."""
+    polygon of every Segment entity, and a flag over each checkpoint joint. Seen by `camera`,
+    markers shrink with distance and handles thin out in the overview (editor_clarity)."""
     points = sorted(esper.get_component(ControlPoint), key=lambda ec: ec[1].index)
     if not points:
         return []
@@ -75,8 +77,12 @@ def editor_overlays(checkpoint_joints) -> list:
             colors[cp.index] = SELECTED_COLOR
             sizes[cp.index] = 20.0 if tag.primary else 17.0
     segments = sorted(esper.get_component(Segment), key=lambda ec: ec[1].index)
+    sizes, shown = marker_sizes(pos, [cp.kind for _, cp in points], sizes, camera,
+                                [seg.points for _, seg in segments])  # fmt: skip
+    shown |= np.all(colors == SELECTED_COLOR, axis=1)  # a selected point always shows
     pairs = [pos[list(ab)] for _, seg in segments for ab in zip(seg.points[:-1], seg.points[1:],
-                                                                strict=True)]  # fmt: skip
+                                                                strict=True)
+             if shown[ab[0]] and shown[ab[1]]]  # fmt: skip
     out = []
     if pairs:
         out.append(Lines(np.concatenate(pairs), (1.0, 1.0, 1.0, 0.7), 1.5, pairs=True))
@@ -84,12 +90,12 @@ def editor_overlays(checkpoint_joints) -> list:
     if joints:
         out.append(Markers(pos[joints] + FLAG_LIFT, np.tile((0.2, 1.0, 0.4), (len(joints), 1)),
                            10.0))  # fmt: skip
-    out.append(Markers(pos, colors, sizes))
+    out.append(Markers(pos[shown], colors[shown], sizes[shown]))
     for _, box in esper.get_component(SelectionBox):  # a box select being drawn
         out.append(Lines(box.corners, (1.0, 0.2, 1.0, 0.9), 1.5, closed=True))
     for _, stroke in esper.get_component(SketchStroke):  # a path being sketched (K+drag)
         out.append(Lines(stroke.points, SKETCH_COLOR, 3.0))
-    return out
+    return out + warning_overlays()  # where a stopped drag would break the track
 
 
 class RenderSystem(esper.Processor):
@@ -118,7 +124,8 @@ class RenderSystem(esper.Processor):
             break
         racing = self.ui.mode in (Mode.RACE, Mode.REPLAY)  # a replay shows the race's gates
         editing = self.ui.mode is Mode.EDITOR  # the menu shows the track without its points
-        overlays = editor_overlays(self.document.track.checkpoints) if editing else []
+        overlays = (editor_overlays(self.document.track.checkpoints, self.view.camera)
+                    if editing else [])  # fmt: skip
         ghost_matrix = None
         if self.ghost is not None and self.ghost.visible and self.ui.mode is Mode.RACE:
             ghost_matrix = mat.from_frame(*interpolated_pose(self.ghost, self.clock.alpha))

@@ -459,17 +459,19 @@ def test_dragging_empty_space_pans_and_right_drag_orbits_without_editing(default
 
 
 # --- keys on the selection ------------------------------------------------------------------
-def test_holding_d_rolls_at_the_roll_rate_in_one_undo_step(default):
-    from gforce.editor.tool import FAST, ROLL_RATE
+def test_holding_d_rolls_step_by_step_in_one_undo_step(default):
+    from gforce.editor.stepping import BIG, ROLL_STEP, steps_by
 
     i = default.pickable(kinds=(JOINT,))[0]
     default.select(i)
     before = default.track.copy()
-    default.hold("d", 5, dt=0.1)  # half a second
-    assert default.track.points[i].roll == pytest.approx(before.points[i].roll + ROLL_RATE / 2)
+    default.hold("d", 5, dt=0.1)  # half a second: the press, then repeats
+    assert default.track.points[i].roll == pytest.approx(
+        before.points[i].roll + ROLL_STEP * steps_by(0.5))
     assert steps_of(default) == 1
-    default.hold("a", 5, mod=CTRL, dt=0.05)  # Ctrl: faster, the other way
-    expected = before.points[i].roll + ROLL_RATE / 2 - ROLL_RATE * FAST / 4
+    rolled = default.track.points[i].roll
+    default.hold("a", 5, mod=CTRL, dt=0.05)  # Ctrl: bigger steps, the other way
+    expected = rolled - ROLL_STEP * BIG * steps_by(0.25)
     assert default.track.points[i].roll == pytest.approx(expected)
     assert steps_of(default) == 2
     default.tap("z", CTRL)
@@ -478,17 +480,18 @@ def test_holding_d_rolls_at_the_roll_rate_in_one_undo_step(default):
     assert not default.document.dirty
 
 
-def test_w_and_s_change_the_width(default):
-    from gforce.editor.tool import WIDTH_RATE
+def test_w_and_s_change_the_width_a_step_a_tap(default):
+    from gforce.editor.stepping import WIDTH_STEP
 
     i = default.pickable(kinds=(JOINT,))[0]
     default.select(i)
     w0 = default.track.points[i].width
-    default.hold("w", 5, dt=0.1)
-    assert default.track.points[i].width == pytest.approx(w0 + WIDTH_RATE / 2)
-    default.hold("s", 5, dt=0.05)
-    assert default.track.points[i].width == pytest.approx(w0 + WIDTH_RATE / 4)
-    assert steps_of(default) == 2
+    default.tap("w")
+    assert default.track.points[i].width == pytest.approx(w0 + WIDTH_STEP)
+    default.tap("s")
+    default.tap("s")
+    assert default.track.points[i].width == pytest.approx(w0 - WIDTH_STEP)
+    assert steps_of(default) == 3
 
 
 def test_width_below_one_is_refused_with_a_message_and_the_track_stays_valid(default):
@@ -497,7 +500,7 @@ def test_width_below_one_is_refused_with_a_message_and_the_track_stays_valid(def
     default.down("s")  # S first, then Ctrl for speed (Ctrl+S would save)
     default.frames(1)
     default.down(pygame.K_LCTRL, CTRL)
-    default.frames(10, dt=0.1)  # 1 s at 16 m/s: far past the minimum
+    default.frames(20, dt=0.1)  # 2 s of ever faster big steps: far past the minimum
     default.up("s")
     default.release_mods()
     default.frames(1)
