@@ -34,6 +34,7 @@ WALL_MARGIN = 0.6  # metres beyond the road's edge that the cross-section reache
 CORNER_RADIUS_FACTOR = 1.6  # corner arcs: this many times the tightest radius that cannot fold
 LEGAL_RADIUS_FACTOR = 1.15  # fitted curves: at least this many times that radius
 NEWTON_STEPS = 6
+JOIN_DEG = 30.0  # a stroke leaving a fixed end more askew than this starts with an arc
 HANDLE_RANGE = (0.2, 0.8)  # handle lengths, as fractions of the chord
 MAX_ARC_DEG = 100.0  # one cubic turns at most this far (beyond, it is no longer near a circle)
 MAX_SEGMENTS = 400
@@ -332,29 +333,63 @@ def fit_stroke(stroke, width: float, tolerance: float, start: End | None = None,
         raw = _trim_near(raw, raw[0], min(join, 0.25 * length), from_start=False)
     p = resample(raw, spacing, closed)
     p = smooth(p, max(1.0, 2 * spacing) / spacing, closed)
-    corners = find_corners(p, m, closed)
+    head: list[np.ndarray] = []  # arcs from a fixed end onto the stroke's line
+    tail: list[np.ndarray] = []
     if closed:
+        corners = find_corners(p, m, closed)
         p, corners, tangent = _open_loop(p, corners, m)
         t_start = t_end = tangent
-        start_pt = finish_pt = p[0]
+        start_pt = finish_pt = first = last = p[0]
         p = np.vstack((p, p[:1]))
     else:
-        t_start = start.direction if start is not None else None
-        t_end = finish.direction if finish is not None else None
-        start_pt = start.point if start is not None else p[0]
-        finish_pt = finish.point if finish is not None else p[-1]
-        p = np.vstack(([start_pt], p, [finish_pt])) if len(p) else p
-        corners = [c + 1 for c in corners]
+        t_start = t_end = None
+        start_pt, finish_pt = p[0], p[-1]
+        if start is not None:
+            head, p, start_pt, t_start = _join(p, start, join, m)
+        if finish is not None:
+            back, p, finish_pt, t_end = _join(p[::-1], End(finish.point, -finish.direction),
+                                              join, m)  # fmt: skip
+            tail, p, t_end = [c[::-1] for c in reversed(back)], p[::-1], -t_end
+        first = start.point if start is not None else start_pt
+        last = finish.point if finish is not None else finish_pt
+        corners = [c + 1 for c in find_corners(p, m, closed)]
+        p = np.vstack(([start_pt], p, [finish_pt]))
     sigma = max(1.0, 0.25 * width) / spacing
-    segs = _fit_chain(p, corners, t_start, t_end, width, tolerance, m, sigma)
+    segs = head + _fit_chain(p, corners, t_start, t_end, width, tolerance, m, sigma) + tail
     if len(segs) > MAX_SEGMENTS:
         raise SketchError(f"sketch: the path would need {len(segs)} segments "
                           f"(at most {MAX_SEGMENTS}): draw it smoother")  # fmt: skip
     out = np.array(segs)
     out[:, :, 1] = height
-    out[0, 0] = start_pt
-    out[-1, -1] = finish_pt
+    out[0, 0] = first
+    out[-1, -1] = last
     return out
+
+
+def _join(p: np.ndarray, end: End, radius: float,
+          m: int) -> tuple[list[np.ndarray], np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Where a stroke leaves a fixed end (the track's end, or its start seen backwards) in
+    another direction: an arc of `radius` from the end turns onto the stroke's direction, and
+    the stroke's first stretch is bent smoothly onto the line the arc comes out on (the arc
+    cannot end on the drawn line: it must start on the end). Returns the arcs, the stroke
+    from where they end, that point and the direction there."""
+    k = min(len(p) - 1, 2 * m)
+    if k < 2:
+        return [], p, end.point, end.direction
+    leaving = _line_direction(p[: k + 1])
+    turn = _signed_turn(end.direction, leaving)
+    if abs(turn) <= JOIN_DEG:  # near enough: the fit turns from the end on its own
+        return [], p, end.point, end.direction
+    arcs = arc_cubics(end.point, end.direction, turn, radius)
+    out_of_arc = arcs[-1][3]
+    on_line = p[0] + np.dot(out_of_arc - p[0], leaving) * leaving
+    offset = out_of_arc - on_line
+    s = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))))
+    x = np.clip(s / max(4.0 * radius, 3.0 * float(np.linalg.norm(offset))), 0.0, 1.0)
+    bent = p + offset * (1.0 - x * x * (3.0 - 2.0 * x))[:, None]  # smoothstep back to the stroke
+    ahead = np.flatnonzero((bent - out_of_arc) @ leaving > 1e-6)
+    bent = bent[ahead[0]:] if len(ahead) else bent[-1:]
+    return arcs, bent, out_of_arc, leaving
 
 
 def _trim_near(p: np.ndarray, point: np.ndarray, radius: float, from_start: bool) -> np.ndarray:

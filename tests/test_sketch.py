@@ -231,6 +231,21 @@ def test_extending_to_near_the_start_closes_the_circuit():
     validate(track)
 
 
+@pytest.mark.parametrize("way", [[(0, 0, 70), (-60, 0, 130)], [(-60, 0, 0), (-120, 0, 30)],
+                                 [(10, 0, -90), (-60, 0, -190)]])  # fmt: skip
+def test_a_stroke_leaving_the_end_askew_turns_onto_it_with_a_legal_arc(way):
+    # Sideways to the left, straight back, and off to the right of the end's direction.
+    doc = document(open_track())
+    track = doc.track
+    end = np.array(track.points[track.segments[-1][-1]].pos)
+    leave = _direction_in(track, track.segments[-1])
+    stroke = resample(np.array([end, *(end + np.array(way, dtype=float))]), 2.0)
+    cubics = fit_stroke(stroke, 14.0, TOL, start=End(end, leave))
+    assert doc.apply(Sketch(cubics, 14.0, extend=True, close=False)), doc.status.current()
+    assert bend_deg(leave, cubics[0, 1] - cubics[0, 0]) < 0.01
+    assert nearest(stroke[-1:], curve_points(cubics))[0] < 1.0  # it still ends where drawn
+
+
 def test_replacing_drops_checkpoints_and_surfaces_and_undo_brings_them_back():
     track = Track([TrackPoint((float(x), 0.0, 0.0)) for x in range(0, 91, 10)],
                   [[0, 1, 2, 3], [3, 4, 5, 6], [6, 7, 8, 9]], checkpoints=[3])  # fmt: skip
