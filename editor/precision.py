@@ -77,3 +77,27 @@ def _point_key(tool, k: str, back: bool, i: int) -> list:
     now = SURFACES.index(track.surface(seg))
     name = SURFACES[(now + (-1 if back else 1)) % len(SURFACES)]
     return [ApplyCommand(SetSurface(track, seg, name))]
+
+
+def section_menu_items(tool, send, done) -> list[tuple[str, object]]:
+    """The pause menu's "Cross-section and surface" rows for the selected point: the curl
+    presets, the wall heights and its segment's surfaces, each row one command (sent with
+    `send`, built from the track as it is when the row is chosen); `done` runs after (the menu
+    resumes the editor). Empty with nothing selected."""
+    i = tool.selected
+    if i is None:
+        return []
+    track = tool.track
+
+    def do(make):
+        return lambda: (send(ApplyCommand(make())), done())
+
+    names = {0.0: "flat road", 180.0: "half-pipe", 360.0: "tube"}
+    items = [(f"Curl {c:g}° ({names[c]})", do(lambda c=c: SetCurl(tool.track, i, c)))
+             for c in CURL_PRESETS]  # fmt: skip
+    items += [(f"Walls {h:g} m", do(lambda h=h: SetWalls(tool.track, i, (h, h))))
+              for h in WALL_PRESETS]  # fmt: skip
+    seg = selected_segment(track, i)
+    items += [(f"Surface {name}", do(lambda name=name: SetSurface(tool.track, seg, name)))
+              for name in SURFACES]  # fmt: skip
+    return items

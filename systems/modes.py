@@ -13,6 +13,7 @@ import numpy as np
 from gforce import files, resources
 from gforce.components.car import Car
 from gforce.document import OpenResult, SaveResult, new_track
+from gforce.editor.precision import section_menu_items
 from gforce.events import Request, Requested
 from gforce.intents import Key, Quit, Resize
 from gforce.physics.trackline import joint_s
@@ -187,11 +188,25 @@ class ModeSystem(esper.Processor):
         else:
             items = [("Resume", resume), ("Race this track", then(Request.RACE)),
                      ("Re-place ground and scenery", then(Request.PLACE_WORLD))]  # fmt: skip
+            if self.tool.selected is not None:  # curl, walls, surface (editor/precision.py)
+                items.append(("Cross-section and surface...", self.section_menu))
         items += [("Save", then(Request.SAVE)), ("Save as...", then(Request.SAVE_AS)),
                   ("Open track...", then(Request.OPEN)), ("New track", then(Request.NEW)),
                   ("Keys", lambda: (resume(), setattr(ui, "show_help", True))),
                   ("Main menu", then(Request.MENU)), ("Quit", then(Request.QUIT))]  # fmt: skip
         ui.dialog = Dialog("Paused", items, on_cancel=resume)
+
+    def section_menu(self) -> None:
+        """The selected point's curl and walls, and its segment's surface, as menu rows."""
+        ui = self.ui
+
+        def resume():
+            ui.paused = False
+
+        items = section_menu_items(self.tool, self.bus.send, resume)
+        ui.paused = True
+        ui.dialog = Dialog(f"Point {self.tool.selected}: cross-section and surface",
+                           items + [("Back", resume)], on_cancel=resume)  # fmt: skip
 
     # --- files --------------------------------------------------------------------------------
     def save(self, then=None) -> None:

@@ -299,6 +299,32 @@ def test_u_j_v_set_curl_walls_and_surface_with_exact_undo(game):
     assert game.document.track == before
 
 
+def choose(game, label: str) -> None:
+    """Pick the open menu's row with this label, as Down presses and Enter would."""
+    rows = [text for text, _ in game.res.ui.dialog.items]
+    for _ in range(rows.index(label)):
+        game.key("down")
+    game.key("return")
+
+
+def test_the_pause_menu_sets_curl_walls_and_surface_with_exact_undo(game):
+    before = game.document.track.copy()
+    game.key("escape")
+    choose(game, "Cross-section and surface...")
+    choose(game, "Curl 360° (tube)")
+    assert point(game).curl == 360.0 and game.res.ui.dialog is None
+    assert not game.res.ui.paused
+    game.key("escape")
+    choose(game, "Cross-section and surface...")
+    choose(game, "Walls 5 m")
+    game.key("escape")
+    choose(game, "Cross-section and surface...")
+    choose(game, "Surface dirt")
+    assert point(game).walls == (5.0, 5.0) and game.document.track.surface(0) == "dirt"
+    assert undo_all(game) == 3
+    assert game.document.track == before
+
+
 def test_top_view_looks_straight_down_and_toggling_back_restores_the_view(game):
     orbit = game.res.tool.orbit
     view = (orbit.target.copy(), orbit.yaw, orbit.pitch, orbit.distance)
