@@ -22,6 +22,11 @@ Surfaces: the centre line's curl (0..360°), walls ([left, right], 0..5 m) and s
 name, one per segment) per sample; a .glb has one material per surface, each named after it
 and used by one primitive; an .obj's `usemtl` names are surfaces. With a centre line of the
 same name, the mesh's surfaces are exactly the centre line's.
+Cross-sections: with a centre line of the same name, the road's two edges at every sample are
+vertices of the mesh where the curl puts them: the road is a circular arc of angle curl and
+length width, centred on the sample and bending toward its up (flat at curl 0), so its edges
+sit at r·sin(curl/2) to either side and r·(1 − cos(curl/2)) above, r = width / curl (a tube's
+edges stop a few millimetres short of meeting: ARC_END_TOL allows for that).
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ MAX_TURN = 30.0  # degrees per metre, promise 3
 MAX_GAP = 2.0  # metres, promise 7
 NORMAL_TOL = 1e-3
 V_TOL = 1e-3  # texture v, in texture repeats
+ARC_END_TOL = 0.05  # metres: a road edge's vertex from where the curl puts it
 SIN45 = float(np.sqrt(0.5))
 CL_FIELDS = ("s", "position", "tangent", "up", "right", "roll", "width", "segment")
 VECTOR_FIELDS = ("position", "tangent", "up", "right")
@@ -710,8 +716,64 @@ def surfaces_by_stem(paths: list[str]) -> dict[str, set[str]]:
     return out
 
 
+def sections_by_stem(paths: list[str]) -> dict[str, dict]:
+    """Each valid centre line with its curl, so a mesh of the same name is checked against it."""
+    out = {}
+    for path in paths:
+        if _suffix(path) == ".json":
+            try:
+                doc = load_centerline(path)
+            except Unreadable:
+                continue
+            cl, problems = centerline_arrays(doc)
+            try:
+                curl = np.asarray(doc["curl"], dtype=np.float64)
+            except (KeyError, TypeError, ValueError):
+                continue
+            if not problems and curl.shape == cl["s"].shape and np.isfinite(curl).all():
+                out[_stem(path)] = dict(cl, curl=curl)
+    return out
+
+
+def arc_edges(cl: dict) -> np.ndarray:
+    """(n, 2, 3) where the curl puts the road's left and right edge at each sample."""
+    theta = np.radians(np.clip(cl["curl"], 0.0, 360.0))
+    half = 0.5 * theta
+    # r·sin(θ/2) and r·(1 − cos(θ/2)) with r = w/θ, written to be exact at θ = 0
+    side = 0.5 * cl["width"] * np.sinc(half / np.pi)
+    lift = 0.5 * cl["width"] * (0.5 * half) * np.sinc(0.5 * half / np.pi) ** 2
+    pos, right, up = cl["position"], cl["right"], cl["up"]
+    return np.stack([pos + sign * side[:, None] * right + lift[:, None] * up
+                     for sign in (-1.0, 1.0)], axis=1)  # fmt: skip
+
+
+def check_arc_ends(mesh: dict, cl: dict | None) -> list[str]:
+    """Every road edge the centre line's curl and width predict is a vertex of the mesh."""
+    if cl is None:
+        return []
+    want = arc_edges(cl).reshape(-1, 3)
+    pos = mesh["positions"]
+    order = np.argsort(pos[:, 0], kind="stable")
+    xs = pos[order, 0]
+    lo = np.searchsorted(xs, want[:, 0] - ARC_END_TOL, side="left")
+    hi = np.searchsorted(xs, want[:, 0] + ARC_END_TOL, side="right")
+    missing = []
+    for i, (a, b) in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
+        near = pos[order[a:b]] - want[i]
+        if b <= a or np.einsum("ij,ij->i", near, near).min() > ARC_END_TOL**2:
+            missing.append(i)
+    if not missing:
+        return []
+    i = missing[0] // 2
+    side = "right" if missing[0] % 2 else "left"
+    return [f"{_where(cl, i)}: no mesh vertex at the road's {side} edge {_xyz(want[missing[0]])} "
+            f"for curl {cl['curl'][i]:.1f}° and width {cl['width'][i]:.2f} m "
+            f"({len(missing)} edges missing)"]  # fmt: skip
+
+
 def check_file(path: str, closed: dict[str, bool],
-               surfaces: dict[str, set[str]] | None = None) -> tuple[list[str], str]:  # fmt: skip
+               surfaces: dict[str, set[str]] | None = None,
+               sections: dict[str, dict] | None = None) -> tuple[list[str], str]:  # fmt: skip
     suffix = _suffix(path)
     try:
         if suffix == ".json":
@@ -723,6 +785,7 @@ def check_file(path: str, closed: dict[str, bool],
             if want is not None and mesh["surfaces"] != want:
                 problems.append(f"surfaces {sorted(mesh['surfaces'])}, but the centre line has "
                                 f"{sorted(want)}")  # fmt: skip
+            problems += check_arc_ends(mesh, (sections or {}).get(_stem(path)))
             return problems, note
     except Unreadable as e:
         return [str(e)], ""
@@ -735,9 +798,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     closed = closed_by_stem(args.files)
     surfaces = surfaces_by_stem(args.files)
+    sections = sections_by_stem(args.files)
     failed = False
     for path in args.files:
-        problems, note = check_file(path, closed, surfaces)
+        problems, note = check_file(path, closed, surfaces, sections)
         for p in problems:
             print(f"{path}: {p}")
         if problems:
