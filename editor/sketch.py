@@ -12,6 +12,8 @@ How a stroke is fitted:
    the two straight legs either side of it, one cubic per 90° of turn. That is tight, but legal
    by a margin: the inner edge of the road still moves forward (no fold) and the road turns by
    far less than 30°/m. A corner too sharp for its legs to hold such an arc is refused.
+   Where the stroke leaves a fixed end (extending a track) or arrives at one (closing onto its
+   start) more than `JOIN_DEG` askew, the same arc turns from the end onto the stroke.
 4. Each stretch between corners is fitted by Schneider's algorithm ("An algorithm for
    automatically fitting digitized curves", Graphics Gems, 1990): least squares for the two
    handle lengths with chord-length parameters, a few Newton steps that move the parameters to
@@ -317,6 +319,12 @@ def fit_stroke(stroke, width: float, tolerance: float, start: End | None = None,
     height = float(start.point[1]) if start is not None else float(raw[0, 1])
     raw = raw.copy()
     raw[:, 1] = height
+    # The fit is made in the plane of the stroke; the heights of fixed ends (and the slopes
+    # they leave or arrive at) come back afterwards, in _lift.
+    ends = [(float(e.point[1]), _slope(e.direction)) if e is not None else None
+            for e in (start, finish)]  # fmt: skip
+    start, finish = (None if e is None else End(_flat(e.point, height), _flat_direction(e))
+                     for e in (start, finish))  # fmt: skip
     length = float(np.sum(np.linalg.norm(np.diff(raw, axis=0), axis=1)))
     if length < 2.0 * width:
         raise SketchError(f"sketch: the path is {length:.0f} m long, draw at least "
@@ -363,6 +371,53 @@ def fit_stroke(stroke, width: float, tolerance: float, start: End | None = None,
     out[:, :, 1] = height
     out[0, 0] = first
     out[-1, -1] = last
+    return _lift(out, ends[0] or (height, 0.0), ends[1])
+
+
+def _flat(point: np.ndarray, height: float) -> np.ndarray:
+    return np.array([point[0], height, point[2]], dtype=np.float64)
+
+
+def _flat_direction(end: End) -> np.ndarray:
+    d = np.array([end.direction[0], 0.0, end.direction[2]], dtype=np.float64)
+    if np.linalg.norm(d) < 0.05:
+        x, z = end.point[0], end.point[2]
+        raise SketchError(f"sketch: the track at ({x:.0f}, {z:.0f}) runs too steeply to "
+                          "sketch on from there")  # fmt: skip
+    return _unit(d)
+
+
+def _slope(direction: np.ndarray) -> float:
+    """Rise per metre along the ground."""
+    return float(direction[1] / max(math.hypot(direction[0], direction[2]), 1e-9))
+
+
+def _lift(cubics: np.ndarray, start: tuple[float, float],
+          finish: tuple[float, float] | None) -> np.ndarray:  # fmt: skip
+    """Heights along the flat fit: a smooth (cubic Hermite) profile over the distance along
+    the ground from the start's height and slope to the finish's, or, with no fixed finish,
+    levelling off. Each joint's two handles lie on the profile's tangent there, so the joints
+    stay G1 in 3D."""
+    (y0, k0) = start
+    run = np.array([np.sum(np.linalg.norm(np.diff(bezier(c, np.linspace(0, 1, 17))[:, [0, 2]],
+                                                  axis=0), axis=1)) for c in cubics])  # fmt: skip
+    along = np.concatenate(([0.0], np.cumsum(run)))
+    total = max(float(along[-1]), 1e-9)
+    y1, k1 = finish if finish is not None else (y0 + 0.5 * k0 * total, 0.0)
+    if y0 == y1 and k0 == k1 == 0.0:
+        return cubics
+    s = along / total  # the last is exactly 1: the finish gets its height exactly
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    y = h00 * y0 + h10 * k0 * total + h01 * y1 + h11 * k1 * total
+    dy = ((6 * s**2 - 6 * s) * (y0 - y1) / total + (3 * s**2 - 4 * s + 1) * k0
+          + (3 * s**2 - 2 * s) * k1)  # fmt: skip
+    out = cubics.copy()
+    out[:, 0, 1], out[:, 3, 1] = y[:-1], y[1:]
+    reach_out = np.linalg.norm((cubics[:, 1] - cubics[:, 0])[:, [0, 2]], axis=1)
+    reach_in = np.linalg.norm((cubics[:, 3] - cubics[:, 2])[:, [0, 2]], axis=1)
+    out[:, 1, 1] = y[:-1] + dy[:-1] * reach_out
+    out[:, 2, 1] = y[1:] - dy[1:] * reach_in
     return out
 
 

@@ -246,6 +246,24 @@ def test_a_stroke_leaving_the_end_askew_turns_onto_it_with_a_legal_arc(way):
     assert nearest(stroke[-1:], curve_points(cubics))[0] < 1.0  # it still ends where drawn
 
 
+def test_a_sketch_from_a_climbing_end_back_to_a_lower_start_ramps_smoothly():
+    pts = [(0, 0, 0), (40, 0, 0), (80, 4, 10), (120, 12, 30)]
+    track = Track([TrackPoint(tuple(map(float, p)), 0.0, 14.0) for p in pts], [[0, 1, 2, 3]])
+    doc = document(track)
+    end, start = np.array(pts[-1], dtype=float), np.zeros(3)
+    way = [end, end + [60, 0, 40], end + [40, 0, 120], (-60, 12, 130), (-100, 12, 60),
+           (-40, 12, 0), (-5, 12, 0)]  # fmt: skip
+    leave = _direction_in(track, track.segments[-1])
+    arrive = _direction_out(track, track.segments[0])
+    cubics = fit_stroke(resample(np.array(way, dtype=float), 2.0), 14.0, TOL,
+                        start=End(end, leave), finish=End(start, arrive))  # fmt: skip
+    assert cubics[0, 0, 1] == 12.0 and cubics[-1, -1, 1] == 0.0
+    assert bend_deg(leave, cubics[0, 1] - cubics[0, 0]) < 0.01  # climbing on as it was
+    assert bend_deg(cubics[-1, 3] - cubics[-1, 2], arrive) < 0.01  # level onto the start
+    assert doc.apply(Sketch(cubics, 14.0, extend=True, close=True)), doc.status.current()
+    validate(track)  # every joint G1 in 3D
+
+
 def test_replacing_drops_checkpoints_and_surfaces_and_undo_brings_them_back():
     track = Track([TrackPoint((float(x), 0.0, 0.0)) for x in range(0, 91, 10)],
                   [[0, 1, 2, 3], [3, 4, 5, 6], [6, 7, 8, 9]], checkpoints=[3])  # fmt: skip
