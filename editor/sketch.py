@@ -21,7 +21,8 @@ How a stroke is fitted:
    shared tangent, so the split is G1) until every sample is within the tolerance. A cubic that
    would turn tighter than the road allows is split too, so a shaky hand gives wide curves.
 
-All points of the result lie at the height of the stroke's first point.
+The fit is made in the plane of the stroke; heights then follow a smooth profile between the
+heights and slopes of fixed ends (a sketch on its own stays flat).
 """
 
 from __future__ import annotations
