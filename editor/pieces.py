@@ -49,6 +49,7 @@ import numpy as np
 
 from gforce.track.model import Track, TrackPoint
 
+from .clipboard import _loop_weights
 from .commands import (
     Command,
     EditRefused,
@@ -491,12 +492,15 @@ class InsertPiece(_Structural):
         shape = SHAPES[self.kind](params, self.side, point.width, walls)
         knots = piece_knots(shape, frame)
         after = next((k for k, s in enumerate(track.segments) if s[0] == j), None)
-        carried = self._carried(track, j, after)
-        exit_roll = knots[-1].roll
-        self._carry(track, log, frame, knots[-1].pos, shape.turn, exit_roll, carried)
+        settle = self._carry(track, log, j, after, frame, knots[-1].pos, shape.turn,
+                             knots[-1].roll)  # fmt: skip
         end = self._add_piece(track, log, j, knots, shape.stations, after)
-        if track.closed:
-            self._reconnect(track, log)
+        if track.closed and knots[-1].roll:
+            _unroll(track, log, track.segments[-1])
+        if settle:  # a circuit's straights and quadratics that bent: their handles follow
+            shift = end - j  # the piece's points came in after j
+            moved = [i + shift if i > j else i for i in sorted(settle)]
+            log.move(track, {i: track.points[i].pos for i in moved}, {end - 1})
         self.new_index = end
 
     def _joint(self, track: Track) -> int:
@@ -513,29 +517,42 @@ class InsertPiece(_Structural):
         return j
 
     @staticmethod
-    def _carried(track: Track, j: int, after: int | None) -> list[int]:
-        """The points after joint j in driving order (a circuit's start stays put)."""
+    def _carry(track, log, j, after, frame, end, turn, roll) -> set[int]:
+        """The rest of the track follows the piece's exit: turned about y and moved to its
+        end. On a circuit, which must still close at the start line, each point makes only
+        part of that motion, from all of it at the piece to none at the start line (a joint
+        and its handles alike, so they stay in line; see clipboard._loop_weights). Returns
+        the joints of a circuit's straights and quadratics, which bend (their handles must
+        follow)."""
         if after is None:
-            return []
-        out = {i for seg in track.segments[after:] for i in seg} - {j}
+            return set()
+        segs = track.segments
+        rest = list(range(after, len(segs)))
+        fixed = {j, segs[0][0]} if track.closed else {j}
+        moving = sorted({i for k in rest for i in segs[k]} - fixed)
+        if not moving:
+            return set()
+        go = np.ones(len(moving))
         if track.closed:
-            out.discard(track.segments[0][0])
-        return sorted(out)
-
-    @staticmethod
-    def _carry(track, log, frame, end, turn, roll, carried) -> None:
-        """The rest of the track follows the piece's exit: turned about y, moved to its end."""
-        if not carried:
-            return
-        heading, right = frame.turned(turn)
-        rel = np.array([track.points[i].pos for i in carried], dtype=float) - frame.origin
-        along, side = rel @ frame.heading, rel @ frame.right
-        moved = end + along[:, None] * heading + side[:, None] * right
-        moved[:, 1] = end[1] + rel[:, 1]
-        for i, p in zip(carried, moved, strict=True):
+            stay = _loop_weights(track, rest)
+            go -= np.array([stay[i] for i in moving])
+        rel = np.array([track.points[i].pos for i in moving], dtype=float) - frame.origin
+        net = math.remainder(turn, 2.0 * math.pi)  # whole turns (a helix's) turn nothing
+        if abs(abs(net) - math.pi) < 1e-9:
+            net = math.copysign(math.pi, turn)  # half a turn: the way the piece turned
+        theta = net * go
+        c, s_ = np.cos(theta), np.sin(theta)  # about y, turning x towards z (to the right)
+        turned = np.stack((rel[:, 0] * c - rel[:, 2] * s_, rel[:, 1],
+                           rel[:, 0] * s_ + rel[:, 2] * c), axis=1)  # fmt: skip
+        moved = frame.origin + (end - frame.origin) * go[:, None] + turned
+        for i, p in zip(moving, moved, strict=True):
             log.set_attr(track, i, "pos", _as_pos(p))
-            if roll:
+        if roll:
+            for i in moving:
                 log.set_attr(track, i, "roll", track.points[i].roll + roll)
+        if not track.closed:
+            return set()
+        return {i for k in rest if len(segs[k]) <= 3 for i in (segs[k][0], segs[k][-1])} - fixed
 
     @staticmethod
     def _add_piece(track, log, j, knots, stations, after) -> int:
@@ -570,42 +587,18 @@ class InsertPiece(_Structural):
             log.add_segment(track, k + m, seg)
         return end
 
-    @staticmethod
-    def _reconnect(track: Track, log: _Log) -> None:
-        """A circuit's closing segment, redrawn as a cubic along the tangents at both ends."""
-        segs = track.segments
-        closing = segs[-1]
-        a, b = closing[0], closing[-1]
-        pa, pb = np.array(track.points[a].pos), np.array(track.points[b].pos)
-        reach = float(np.linalg.norm(pb - pa)) / 3.0
-        if reach < 1e-6:
-            raise EditRefused("the piece ends on the start line: the circuit cannot close")
-        t_in = _direction_in(track, segs[-2])
-        t_out = _direction_out(track, segs[0])
-        chord = (pb - pa) / (3.0 * reach)
-        if min(np.dot(t_in, chord), np.dot(t_out, chord)) < 0.2:
-            raise EditRefused("the circuit cannot close again after this piece (its last "
-                              "segment would turn back on itself): try it on an open track or "
-                              "at another joint")  # fmt: skip
-        unroll = abs(track.points[a].roll - track.points[b].roll)
-        if unroll > UNROLL_DEG_PER_M * 3.0 * reach:
-            raise EditRefused(f"a circuit ends with the roll it starts with: its last segment "
-                              f"would unroll {unroll:.0f}° in {3.0 * reach:.0f} m; add this "
-                              "corkscrew before closing the loop, or a second one to the other "
-                              "side first")  # fmt: skip
-        last = len(segs) - 1
-        log.set_segment(track, last, [a, b])  # its old handles go first (indices renumber)
-        for i in sorted(closing[1:-1], reverse=True):
-            log.remove_point(track, i)
-        closing = track.segments[last]
-        a, b = closing[0], closing[-1]
-        pa_, pb_ = track.points[a], track.points[b]
-        n = len(track.points)
-        for m, pos in enumerate((pa + t_in * reach, pb - t_out * reach)):
-            t = (m + 1) / 3.0
-            log.add_point(track, n + m, TrackPoint(
-                _as_pos(pos), _lerp(pa_.roll, pb_.roll, t), _lerp(pa_.width, pb_.width, t),
-                curl=_lerp(pa_.curl, pb_.curl, t),
-                walls=(_lerp(pa_.walls[0], pb_.walls[0], t), _lerp(pa_.walls[1], pb_.walls[1], t)),
-            ))  # fmt: skip
-        log.set_segment(track, last, [a, n, n + 1, b])
+
+def _unroll(track: Track, log: _Log, closing: list[int]) -> None:
+    """A circuit's last segment takes the roll from its start's back to the start line's,
+    evenly over its points; refused when that would roll the road too fast."""
+    pts = track.points
+    ra, rb = pts[closing[0]].roll, pts[closing[-1]].roll
+    pos = np.array([pts[i].pos for i in closing])
+    length = float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum())
+    if abs(ra - rb) > UNROLL_DEG_PER_M * length:
+        raise EditRefused(f"a circuit ends with the roll it starts with: its last segment would "
+                          f"unroll {abs(ra - rb):.0f}° in {length:.0f} m; add the corkscrew "
+                          "before closing the loop, or another one to the other side first")
+    m = len(closing) - 1
+    for t, i in enumerate(closing[1:-1], start=1):
+        log.set_attr(track, i, "roll", _lerp(ra, rb, t / m))

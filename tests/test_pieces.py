@@ -26,14 +26,14 @@ def document(track: Track | None = None) -> TrackDocument:
     return TrackDocument(track if track is not None else new_track(), None, EventBus(), Status())
 
 
-def oval() -> Track:
-    """A small circuit with long, gentle bends (its closing segment has room to reconnect)."""
+def oval(joints: int = 6) -> Track:
+    """A small circuit with long, gentle bends."""
 
     def curve(u):
         a = 2.0 * np.pi * u
         return np.stack((150.0 * np.cos(a), 0.0 * a, 90.0 * np.sin(a)), axis=1)
 
-    return from_parametric(curve, 6, True, width=12.0)
+    return from_parametric(curve, joints, True, width=12.0)
 
 
 def piece_samples(doc: TrackDocument, first_segment: int, count: int):
@@ -163,15 +163,31 @@ def test_the_track_after_the_piece_is_carried_rigidly_and_its_rolls_follow_a_cor
     ]
 
 
-def test_on_a_circuit_the_closing_segment_reconnects_smoothly_or_the_piece_is_refused():
+@pytest.mark.parametrize("kind", ["loop", "corkscrew", "jump", "s-bend"])
+def test_on_a_circuit_the_rest_bends_back_to_the_start_line(kind):
+    doc = document(oval())
+    start = doc.track.points[0].pos
+    cmd = InsertPiece(kind, 6, {})
+    assert doc.apply(cmd), doc.status.current()
+    assert check_track(doc.geometry) == [] and doc.track.closed
+    assert doc.track.points[0].pos == start and doc.track.points[0].roll == 0.0
+    if kind == "corkscrew":  # the road after it carries the turn; the last segment unrolls it
+        closing = doc.track.segments[-1]
+        assert doc.track.points[closing[0]].roll == 360.0
+        assert doc.geometry.centerline().up[:, 1].min() <= -0.99
+
+
+def test_on_a_circuit_a_piece_the_rest_cannot_follow_is_refused_with_the_track_unchanged():
     doc = document(oval())
     before = doc.track.copy()
-    assert doc.apply(InsertPiece("loop", 3, {}))
-    assert check_track(doc.geometry) == [] and doc.track.closed
-    doc.undo()
-    # a hairpin at the start turns the whole circuit round: it cannot close again
-    assert not doc.apply(InsertPiece("hairpin", 0, {}))
-    assert "cannot close" in doc.status.current()
+    assert not doc.apply(InsertPiece("hairpin", 0, {}))  # it would turn the circuit round
+    assert doc.status.current().startswith("refused: segments[")
+    assert doc.track == before
+    # two turns of corkscrew to unroll in a last segment of some 25 m: too fast
+    doc = document(oval(joints=24))
+    before = doc.track.copy()
+    assert not doc.apply(InsertPiece("corkscrew", 6, {"turns": 2.0}))
+    assert "its last segment would unroll 720° in 2" in doc.status.current()
     assert doc.track == before
 
 
