@@ -5,7 +5,8 @@ handlers; like the tool, it never changes the track itself but returns commands.
 - Shift+click a point adds it to the selection or takes it out; Shift+drag still moves a
   point (the selection, if the point is in it) up and down.
 - Ctrl+drag draws a box: the points inside become the selection (Ctrl+Shift: added to it).
-- A click on empty space clears the selection; Esc drops all but the primary point.
+- A click on empty space (or a box round nothing) and Esc drop all but the primary point: the
+  single-point keys and features keep the point they work on.
 - Dragging a selected point moves them all.
 - Ctrl+C copies the selected run of segments, Ctrl+V pastes it at the primary joint (or the
   end of an open track), Ctrl+D duplicates it at its own end; the pasted run is selected.
@@ -69,9 +70,6 @@ class SelectionGestures:
             self.points.add(primary)
         tool.selected = primary
 
-    def clear(self, tool) -> None:
-        self.set(tool, set(), None)
-
     def drop_extra(self, tool) -> bool:
         """Esc: keep only the primary point. False when there was nothing to drop."""
         if len(self.chosen(tool)) < 2:
@@ -128,13 +126,13 @@ class SelectionGestures:
         click = math.dist(pos, drag.start) < BOX_MIN_PX
         if drag.kind == "box":
             adding = drag.vertical  # Ctrl+Shift
-            if box is None or click:
+            if box is None or click or not (hits or adding):
                 if not adding:
-                    self.clear(tool)
+                    self.drop_extra(tool)
                 return
             self._select_box(tool, hits, adding)
         elif drag.kind == "pan" and click:
-            self.clear(tool)
+            self.drop_extra(tool)
         elif drag.kind == "point" and drag.toggle and click:
             self._toggle(tool, drag.index)
         elif drag.kind == "point" and click and drag.index is not None:

@@ -231,19 +231,21 @@ def test_box_select_chooses_the_points_inside_and_draws_the_box_while_dragging(g
     assert game.document.track == circuit()
 
 
-def test_a_click_on_empty_space_clears_and_esc_drops_all_but_the_primary(game):
+def test_a_click_on_empty_space_and_esc_drop_all_but_the_primary(game):
     tool = game.res.tool
     click(game, screen(game, 0))
     click(game, screen(game, 3), shift=True)
     game.key("escape")
-    assert tool.selection == {3} and game.res.ui.mode is Mode.EDITOR  # no menu yet
+    assert tool.selection == {3} and not game.res.ui.paused  # no menu yet
     click(game, screen(game, 0), shift=True)
     w, h = game.res.view.size
     empty = next((x, y) for x in range(10, w, 37) for y in range(10, h, 37)
                  if np.min(np.hypot(*(game.res.view.camera.project(tool.points_array())[0]
                                       - (x, y)).T)) > 60)  # fmt: skip
     click(game, empty)
-    assert tool.selection == set() and tool.selected is None and marked() == set()
+    assert tool.selection == {0} and tool.selected == 0 and marked() == {0}
+    game.key("escape")
+    assert game.res.ui.paused  # one point selected: now Esc opens the menu
 
 
 def test_dragging_a_selected_point_moves_the_whole_selection_in_one_undo_step(game):
