@@ -330,7 +330,7 @@ def fit_stroke(stroke, width: float, tolerance: float, start: End | None = None,
     if length < 2.0 * width:
         raise SketchError(f"sketch: the path is {length:.0f} m long, draw at least "
                           f"{2 * width:.0f} m")  # fmt: skip
-    spacing = float(np.clip(length / 1500.0, 0.25, 1.0))
+    spacing = float(np.clip(length / 1000.0, 0.5, 1.0))  # metres between resampled points
     window = max(width, 8.0)  # metres either side of a point that decide if it is a corner
     m = max(2, int(round(window / spacing)))
     join = corner_radius(width)  # room left to turn from a fixed end towards the stroke
