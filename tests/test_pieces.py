@@ -289,3 +289,85 @@ def test_random_piece_sequences_give_valid_track_or_clean_refusals(closed, seque
     for _ in range(accepted):
         doc.undo()
     assert dumps_track(doc.track) == original
+
+
+# --- placing a piece from the keyboard ---------------------------------------------------------
+@pytest.fixture
+def editor(tmp_path):
+    from gforce.state import Mode
+    from gforce.track.trackfile import save_track
+    from tests.ecs_world import HeadlessGame
+
+    path = tmp_path / "new.trk"
+    save_track(new_track(), path)
+    return HeadlessGame(path, mode=Mode.EDITOR)
+
+
+def loop_top(track: Track) -> float:
+    return max(p.pos[1] for p in track.points)
+
+
+def test_p_previews_a_piece_live_and_enter_keeps_it_as_one_undo_step(editor):
+    doc = editor.document
+    original = dumps_track(doc.track)
+    editor.key("p")  # nothing selected: the end of the open track
+    panel = editor.res.hud.hud.piece
+    assert panel.title == "LOOP at point 3" and panel.rows[0] == ("radius", "20 m", True)
+    assert loop_top(doc.track) == pytest.approx(40.0)  # shown before anything is confirmed
+    editor.key("right", shift=True)  # five steps of 1 m
+    assert loop_top(doc.track) == pytest.approx(50.0)
+    editor.key("2")  # a corkscrew instead
+    assert max(p.roll for p in doc.track.points) == pytest.approx(360.0)
+    editor.key("space")  # to the left
+    assert min(p.roll for p in doc.track.points) == pytest.approx(-360.0)
+    editor.key("return")
+    assert editor.res.hud.hud.piece is None and len(doc.stack) == 1
+    assert editor.res.tool.selected == doc.track.segments[-1][-1]  # ready for the next piece
+    assert check_track(doc.geometry) == []
+    editor.key("z", ctrl=True)
+    assert dumps_track(doc.track) == original
+
+
+def test_esc_takes_the_preview_back_and_opens_no_menu(editor):
+    doc = editor.document
+    original = dumps_track(doc.track)
+    editor.key("p")
+    editor.key("4")
+    editor.key("down")
+    editor.key("right")
+    assert dumps_track(doc.track) != original
+    editor.key("escape")
+    assert dumps_track(doc.track) == original and not doc.dirty
+    assert editor.res.ui.dialog is None and editor.res.hud.hud.piece is None
+    assert editor.res.tool.selected == 3  # back on the joint it was placed at
+
+
+def test_a_change_that_does_not_fit_is_explained_and_the_last_piece_that_fits_stays(editor):
+    doc = editor.document
+    editor.key("p")
+    editor.key("4")  # a hairpin, radius 25
+    editor.key("left", shift=True)
+    editor.key("left", shift=True)  # 15 m
+    kept = dumps_track(doc.track)
+    editor.key("left", shift=True)  # 10 m: too tight for the 14 m road
+    panel = editor.res.hud.hud.piece
+    assert "needs a radius of at least 11.5 m" in panel.note
+    assert panel.rows[0] == ("radius", "10 m", True) and dumps_track(doc.track) == kept
+    editor.key("return")
+    assert len(doc.stack) == 1 and check_track(doc.geometry) == []
+
+
+def test_p_on_a_circuit_with_nothing_selected_asks_for_a_joint(tmp_path):
+    from gforce.state import Mode
+    from gforce.track.trackfile import save_track
+    from tests.ecs_world import HeadlessGame
+
+    path = tmp_path / "oval.trk"
+    save_track(oval(), path)
+    game = HeadlessGame(path, mode=Mode.EDITOR)
+    game.key("p")
+    assert game.res.hud.hud.piece is None
+    assert "select a joint" in game.document.status.current()
+    game.res.tool.selected = 4  # a handle of segment 1: the piece goes at its end
+    game.key("p")
+    assert game.res.hud.hud.piece.title == "LOOP at point 6"
