@@ -32,9 +32,11 @@ The pieces (parameters in metres and degrees; `side` is "right" or "left")
 - jump (gap, height): a kicker that climbs `height` to a 12° lip, a short crest, then a stretch
   `gap` long whose road falls away below the lip's line, and a landing ramp easing back to the
   grade the piece started with. One segment chain cannot have a hole in its road, so the gap is
-  a drop: a car at speed leaves the crest, flies over the drop and lands on the landing ramp (or
-  beyond, if it is fast); a slow car rolls down it. The road always exists under the car, so
-  the track stays one continuous, valid surface and a recovered car never falls through a hole.
+  a drop under the flight path rather than a hole: the track stays one continuous, valid
+  surface (a recovered car never falls through anything). Whether the car flies over the drop
+  is the physics' call: today's car is held to the road within a metre below it at any speed,
+  so it rides the crest and the drop like a roller coaster; a car that let go of a crest curving
+  away faster than gravity can pull it down would fly from the lip and land on the ramp.
 - s-bend (length, offset): moves the road `offset` metres towards `side` over `length`, on a
   quintic ease (no kink in the steering at either end); its exit keeps the entry's heading.
 """
