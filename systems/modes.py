@@ -79,10 +79,10 @@ class ModeSystem(esper.Processor):
         elif ev.key == "escape":
             if ui.show_help:
                 ui.show_help = False
-            elif ui.mode is Mode.EDITOR and self.tool.group.drop_extra(self.tool):
-                pass  # several points selected: Esc first keeps just the primary one
             elif ui.mode is Mode.EDITOR and self.tool.pieces.active:
                 pass  # placing a piece: the editor's Esc cancels it
+            elif ui.mode is Mode.EDITOR and self.tool.group.drop_extra(self.tool):
+                pass  # several points selected: Esc first keeps just the primary one
             else:
                 self.pause_menu()
         elif ev.key in ("tab", "f2") and ev.shift and ui.mode is Mode.EDITOR:
