@@ -17,14 +17,13 @@ bench_editor.py.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from benchmarks.bench_generator import paired_ms  # noqa: E402  (alternate timing)
 from gforce import resources  # noqa: E402
 from gforce.document import TrackDocument  # noqa: E402
 from gforce.editor.clipboard import DuplicateRun  # noqa: E402
@@ -34,20 +33,6 @@ from gforce.events import EventBus  # noqa: E402
 from gforce.state import Status  # noqa: E402
 from gforce.track.build import TrackGeometry  # noqa: E402
 from gforce.track.trackfile import load_track  # noqa: E402
-
-
-def paired_ms(fn_a, fn_b, repeat: int, warmup: int = 3) -> tuple[float, float]:
-    """Medians of two functions timed alternately, so both see the same machine load."""
-    for _ in range(warmup):
-        fn_a()
-        fn_b()
-    a, b = [], []
-    for _ in range(repeat):
-        for fn, out in ((fn_a, a), (fn_b, b)):
-            t0 = time.perf_counter()
-            fn()
-            out.append(time.perf_counter() - t0)
-    return statistics.median(a) * 1e3, statistics.median(b) * 1e3
 
 
 def main() -> int:
