@@ -193,3 +193,19 @@ def _reorder(base: Track, orders, rng, jitter: float = 0.01) -> Track:
 
 
 any_tracks = st.one_of(open_tracks(), closed_tracks(), loop_tracks())
+
+
+def with_cross_sections(track: Track, seed: int) -> Track:
+    """A copy of track with random version-2 cross-sections: per point a curl (runs of flat
+    road, half-pipe, tube or anything between) and wall heights (0 to 5 m), per segment a
+    surface."""
+    from gforce.track.model import SURFACES
+
+    rng = np.random.default_rng(seed)
+    out = track.copy()
+    for p in out.points:
+        p.curl = float(rng.choice([0.0, 180.0, 360.0, rng.uniform(0.0, 360.0)]))
+        p.walls = (float(rng.choice([0.0, 1.0, rng.uniform(0.0, 5.0)])),
+                   float(rng.choice([0.0, 1.0, rng.uniform(0.0, 5.0)])))  # fmt: skip
+    out.surfaces = [str(rng.choice(SURFACES)) for _ in out.segments]
+    return out
