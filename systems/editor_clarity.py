@@ -12,7 +12,12 @@ import numpy as np
 
 from gforce.components.track import ControlPoint, PointKind, Segment, Selected
 from gforce.editor.property_panel import FIELDS
-from gforce.gfx.editor_overlay import marker_scale, panel_layout, visible_handles
+from gforce.gfx.editor_overlay import (
+    marker_scale,
+    panel_layout,
+    screen_gaps,
+    visible_handles,
+)
 from gforce.gfx.scene import EditorPanel, Lines, Markers
 
 WARNING_COLOR = (1.0, 0.1, 0.1)
@@ -54,16 +59,28 @@ def marker_sizes(pos, kinds, sizes, camera, segments) -> tuple[np.ndarray, np.nd
     from the nearer end of their segment, and not too far away)."""
     if camera is None or not len(pos):
         return sizes, np.ones(len(pos), dtype=bool)
-    distance = np.linalg.norm(pos - np.asarray(camera.eye, dtype=np.float64), axis=1)
-    screen, in_front = camera.project(pos)
+    eye = np.asarray(camera.eye, dtype=np.float64)
+    distance = np.linalg.norm(pos - eye, axis=1)
+    in_front = (pos - eye) @ camera.forward > 0.0
     neighbour = np.arange(len(pos))
     for seg in segments:  # each handle or inner point against the nearer end of its segment
         last = len(seg) - 1
         for m in range(1, last):
             neighbour[seg[m]] = seg[0] if 2 * m <= last else seg[-1]
     is_handle = np.array([k in (PointKind.HANDLE, PointKind.INNER) for k in kinds], dtype=bool)
-    shown = visible_handles(screen, in_front, distance, is_handle, neighbour)
+    gaps = screen_gaps(pos, neighbour, distance, camera)
+    shown = visible_handles(gaps, in_front, distance, is_handle)
     return sizes * marker_scale(distance), shown
+
+
+def polygon_edges(segments, shown) -> tuple[np.ndarray, np.ndarray]:
+    """(a, b) point indices of the control polygon's edges whose two ends both show."""
+    if not segments:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    a = np.array([i for seg in segments for i in seg[:-1]], dtype=int)
+    b = np.array([i for seg in segments for i in seg[1:]], dtype=int)
+    keep = shown[a] & shown[b]
+    return a[keep], b[keep]
 
 
 def sync_warning(warnings) -> None:

@@ -25,7 +25,7 @@ from gforce.gfx.scene import Gate, Lines, Markers
 from gforce.state import Mode
 
 from .camera import interpolated_pose
-from .editor_clarity import marker_sizes, warning_overlays
+from .editor_clarity import marker_sizes, polygon_edges, warning_overlays
 
 KIND_COLORS = {
     PointKind.END: (1.0, 0.25, 0.2),  # start/finish line and open ends
@@ -80,12 +80,11 @@ def editor_overlays(checkpoint_joints, camera=None) -> list:
     sizes, shown = marker_sizes(pos, [cp.kind for _, cp in points], sizes, camera,
                                 [seg.points for _, seg in segments])  # fmt: skip
     shown |= np.all(colors == SELECTED_COLOR, axis=1)  # a selected point always shows
-    pairs = [pos[list(ab)] for _, seg in segments for ab in zip(seg.points[:-1], seg.points[1:],
-                                                                strict=True)
-             if shown[ab[0]] and shown[ab[1]]]  # fmt: skip
+    a, b = polygon_edges([seg.points for _, seg in segments], shown)
     out = []
-    if pairs:
-        out.append(Lines(np.concatenate(pairs), (1.0, 1.0, 1.0, 0.7), 1.5, pairs=True))
+    if len(a):
+        out.append(Lines(np.stack((pos[a], pos[b]), axis=1).reshape(-1, 3), (1.0, 1.0, 1.0, 0.7),
+                         1.5, pairs=True))  # fmt: skip
     joints = [j for j in checkpoint_joints if 0 <= j < len(points)]
     if joints:
         out.append(Markers(pos[joints] + FLAG_LIFT, np.tile((0.2, 1.0, 0.4), (len(joints), 1)),

@@ -8,6 +8,7 @@ sizes the markers, the HUD that draws the panel and the editor that turns a clic
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,13 +34,21 @@ def marker_scale(distance) -> np.ndarray:
     return np.clip(np.sqrt(NEAR_M / d), SMALLEST, 1.0)
 
 
-def visible_handles(screen, in_front, distance, is_handle, neighbour) -> np.ndarray:
-    """(N,) which markers show: every joint; a handle only when it is near enough and far
-    enough on screen from the point next to it along its segment (`neighbour[i]`, an index),
-    so the overview shows the joints, not a cloud of handles."""
-    px = np.asarray(screen, dtype=np.float64)
-    gap = np.linalg.norm(px - px[np.asarray(neighbour)], axis=1)
-    spaced = in_front & (gap >= HANDLE_GAP_PX) & (np.asarray(distance) <= HANDLE_FAR_M)
+def screen_gaps(pos, neighbour, distance, camera) -> np.ndarray:
+    """About how many pixels apart each point and its neighbour are drawn: their distance
+    over the depth, at the camera's focal length (no projection matrix: this runs every
+    frame for every point)."""
+    focal = camera.size[1] / (2.0 * math.tan(math.radians(camera.fov_y) * 0.5))
+    gap = np.linalg.norm(pos - pos[neighbour], axis=1)
+    return gap * focal / np.maximum(distance, 1e-6)
+
+
+def visible_handles(gap_px, in_front, distance, is_handle) -> np.ndarray:
+    """(N,) which markers show: every joint; a handle only when it is in front, near enough,
+    and drawn far enough from its neighbour (`gap_px`, see screen_gaps), so the overview shows
+    the joints, not a cloud of handles."""
+    spaced = in_front & (np.asarray(gap_px) >= HANDLE_GAP_PX)
+    spaced &= np.asarray(distance) <= HANDLE_FAR_M
     return ~np.asarray(is_handle) | spaced
 
 
