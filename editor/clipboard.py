@@ -13,6 +13,10 @@ start line's direction and its start follows the carried track. Where the run's 
 end differs from the track's, the G1 rules turn the free handle next to that joint
 (continuity.resolve_moves). A paste that cannot stay smooth or folds the road is refused.
 
+The run keeps its banks and cross-sections, its rolls starting from the joint's; the track after
+it rolls on by the run's own change of roll (a copied corkscrew's turns). Checkpoints stay on
+the points they stand on: a copy carries none.
+
 Duplicating is a copy of the selected run pasted at its own end.
 """
 
@@ -149,31 +153,25 @@ class PasteRun(_Structural):
         heading = _yaw(along, "the track runs straight up or down here: paste at another joint")
         pj = np.array(track.points[j].pos)
         placed = _turn(np.array([p.pos for p in run.points]), heading) + pj
-        turn = run.exit[1]  # the run turns the track by this much
-        end = placed[-1]
-        # Where the rest of the track goes (computed before any index moves).
-        carried = self._carry(track, j, rest, pj, end, turn)
+        # Where the rest of the track goes, worked out before any index moves; it rolls on by
+        # the run's own roll (a copied corkscrew's turns), as the track after a piece does.
+        carried = self._carry(track, j, rest, pj, placed[-1], run.exit[1])
+        spin = run.points[-1].roll - run.points[0].roll
         before = next((seg[-2] for seg in segs if seg[-1] == j), None)
         # On a loop a straight or a quadratic whose ends turn by different amounts would bend
         # at its joints: given as moves (to where they are), the handles beside them follow.
         settle = {i for k in rest if track.closed and len(segs[k]) <= 3
                   for i in (segs[k][0], segs[k][-1])} - {j, segs[0][0]}  # fmt: skip
-        # New points right after the joint, in driving order; the run's first point is j.
         q, r = j + 1, len(run.points) - 1
-        for m, p in enumerate(run.points[1:]):
-            point = p.copy()
-            point.pos = (float(placed[m + 1][0]), float(placed[m + 1][1]), float(placed[m + 1][2]))
-            log.add_point(track, q + m, point)
+        end_index = self._insert(track, log, j, k0, placed)
         shift = lambda i: i + r if i >= q else i  # noqa: E731  (indices after the insert)
-        local = lambda i: j if i == 0 else q + i - 1  # noqa: E731
-        for t, (seg, surface) in enumerate(zip(run.segments, run.surfaces, strict=True)):
-            log.add_segment(track, k0 + t, [local(i) for i in seg], surface)
-        end_index = local(len(run.points) - 1)
         if rest:
             k = k0 + len(run.segments)
             log.set_segment(track, k, [end_index, *track.segments[k][1:]])
-        for i, p in carried.items():
-            log.set_attr(track, shift(i), "pos", p)
+        for i, (pos, share) in carried.items():
+            log.set_attr(track, shift(i), "pos", pos)
+            if spin and share:
+                log.set_attr(track, shift(i), "roll", track.points[shift(i)].roll + spin * share)
         lead = {end_index - 1}  # the run's last handle: the rest's first handle follows it
         if before is not None:
             lead.add(shift(before))  # the track's handle into the joint: the run's follows
@@ -181,28 +179,42 @@ class PasteRun(_Structural):
         self.new_index = end_index
         self.new_points = {j, *range(q, q + r)}
 
+    def _insert(self, track: Track, log: _Log, j: int, k0: int, placed: np.ndarray) -> int:
+        """The run's points right after joint j (driving order) at `placed`, its rolls starting
+        from the joint's, and its segments before segment k0. Returns its end point's index."""
+        run, q = self.run, j + 1
+        roll = track.points[j].roll - run.points[0].roll
+        for m, p in enumerate(run.points[1:]):
+            point = p.copy()
+            point.pos = (float(placed[m + 1][0]), float(placed[m + 1][1]), float(placed[m + 1][2]))
+            point.roll = p.roll + roll
+            log.add_point(track, q + m, point)
+        local = lambda i: j if i == 0 else q + i - 1  # noqa: E731
+        for t, (seg, surface) in enumerate(zip(run.segments, run.surfaces, strict=True)):
+            log.add_segment(track, k0 + t, [local(i) for i in seg], surface)
+        return local(len(run.points) - 1)
+
     def _carry(self, track: Track, j: int, rest: list[int], pj: np.ndarray, end: np.ndarray,
-               turn: float) -> dict[int, tuple[float, float, float]]:  # fmt: skip
-        """New positions of the rest of the track's points: turned about the joint and moved
-        to the run's end. On a loop, which must still close at the start line, each point
-        instead makes part of that motion (the same fraction of the turn and of the move), from
-        all of it at the run's end to none at the start line, by its joint's distance along the
-        rest: a joint and its handles share a fraction, so they stay in line (G1)."""
+               turn: float) -> dict[int, tuple[tuple[float, float, float], float]]:  # fmt: skip
+        """Where the rest of the track's points go, and the share of the run's motion each
+        makes: all of it (turned about the joint and moved to the run's end) on an open track.
+        On a loop, which must still close at the start line, a share from all at the run's end
+        to none at the start line, by its joint's distance along the rest (the same share of
+        the turn and of the move); a joint and its handles share it, so they stay in line."""
         segs = track.segments
         fixed = {j, segs[0][0]} if track.closed else {j}  # a loop's start line stays put
         moving = sorted({i for k in rest for i in segs[k]} - fixed)
         if not moving:
             return {}
         old = np.array([track.points[i].pos for i in moving])
-        if not track.closed:
-            new = _turn(old - pj, turn) + end
-        else:  # a point staying by w makes (1 - w) of the motion: the turn and the move
+        go = np.ones(len(moving))
+        if track.closed:
             stay = _loop_weights(track, rest)
-            go = 1.0 - np.array([stay[i] for i in moving])
-            new = np.array([_turn((p - pj)[None], turn * g)[0] + pj + (end - pj) * g
-                            for p, g in zip(old, go, strict=True)])  # fmt: skip
-        return {i: (float(p[0]), float(p[1]), float(p[2]))
-                for i, p in zip(moving, new, strict=True)}  # fmt: skip
+            go -= np.array([stay[i] for i in moving])
+        new = np.array([_turn((p - pj)[None], turn * g)[0] + pj + (end - pj) * g
+                        for p, g in zip(old, go, strict=True)])  # fmt: skip
+        return {i: ((float(p[0]), float(p[1]), float(p[2])), float(g))
+                for i, p, g in zip(moving, new, go, strict=True)}  # fmt: skip
 
 
 def _loop_weights(track: Track, rest: list[int]) -> dict[int, float]:

@@ -425,3 +425,17 @@ def test_random_pastes_give_valid_tracks_or_clean_refusals_and_undo_exactly(make
     else:
         assert doc.status.text and "\n" not in doc.status.text
     assert track == before
+
+
+def test_a_duplicated_corkscrew_rolls_on_and_the_track_after_it_keeps_its_frames():
+    pts = [(0, 0, 0), (40, 0, 0), (60, 0, 0), (80, 0, 0), (100, 0, 0), (140, 0, 0)]
+    rolls = [0.0, 0.0, 120.0, 240.0, 360.0, 360.0]
+    track = Track([TrackPoint(tuple(map(float, p)), r) for p, r in zip(pts, rolls, strict=True)],
+                  [[0, 1], [1, 2, 3, 4], [4, 5]], False, "Corkscrew")  # fmt: skip
+    validate(track)
+    doc, before = document(track), track.copy()
+    assert doc.apply(DuplicateRun(track, {1, 2, 3, 4}))
+    assert [track.points[i].roll for i in track.segments[2]] == [360.0, 480.0, 600.0, 720.0]
+    assert track.points[track.segments[-1][-1]].roll == 720.0  # two whole turns: upright again
+    doc.undo()
+    assert track == before
