@@ -22,9 +22,11 @@ from gforce.editor.selection import (
     ScalePoints,
     centre_of,
     points_in_box,
+    view_mirror_normal,
 )
 from gforce.editor.stack import CommandStack
 from gforce.events import EventBus
+from gforce.gfx.camera import Camera
 from gforce.intents import Key, PointerDown, PointerMove, PointerUp
 from gforce.state import Mode, Status
 from gforce.track.model import Track, TrackPoint
@@ -141,6 +143,21 @@ def test_mirroring_turns_the_bank_and_swaps_the_walls():
     assert track.points[0].roll == -20.0
 
 
+def test_m_mirrors_left_right_as_seen_and_shift_m_across_x(game):
+    tool, track = game.res.tool, game.document.track
+    looking_north = Camera(np.array([0.0, 50.0, 100.0]), np.zeros(3), np.array([0.0, 1.0, 0.0]))
+    assert np.allclose(view_mirror_normal(looking_north), (1.0, 0.0, 0.0))  # x: left-right
+    before = track.copy()
+    tool.selection = set(range(len(track.points)))
+    game.key("m", shift=True)  # the circle round the origin across x: point 0 goes to -x
+    assert track.points[0].pos == pytest.approx((-60.0, 0.0, 0.0))
+    game.key("z", ctrl=True)
+    assert track == before
+    x0 = screen(game, 0)[0] - screen(game, 6)[0]  # points 0 and 6 are opposite on the circle
+    game.key("m")
+    assert np.sign(screen(game, 0)[0] - screen(game, 6)[0]) == -np.sign(x0)  # sides swapped
+
+
 @pytest.mark.parametrize("make", [
     lambda t: RotatePoints(t, set(), 5.0),
     lambda t: RotatePoints(t, {2}, 5.0),
@@ -228,6 +245,12 @@ def test_box_select_chooses_the_points_inside_and_draws_the_box_while_dragging(g
     assert 0 < len(expected) < len(game.document.track.points)
     assert tool.selection == expected and marked() == expected
     assert not esper.get_component(SelectionBox)
+    # Ctrl+Shift+drag round the right half adds it
+    game.frame(PointerDown(1, (w / 2, 0.0), shift=True, ctrl=True))
+    game.frame(PointerMove((w, h), (w / 2, h), (True, False, False)))
+    game.frame(PointerUp(1, (w, h)))
+    right = points_in_box(cam, tool.points_array(), (w / 2, 0.0), (w, h))
+    assert right and tool.selection == expected | right
     assert game.document.track == circuit()
 
 
