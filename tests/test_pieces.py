@@ -218,6 +218,23 @@ def test_refusals_say_why_and_leave_the_track_as_it_was(kind, at, params, side, 
     assert doc.track == before and len(doc.stack) == 0
 
 
+def test_a_piece_keeps_the_joints_cross_section_and_the_segments_surface():
+    from gforce.editor.commands import SetCurl, SetSurface, SetWalls
+
+    doc = document()
+    for cmd in (SetCurl(doc.track, 3, 90.0), SetWalls(doc.track, 3, (2.0, 0.0)),
+                SetSurface(doc.track, 0, "dirt")):  # fmt: skip
+        assert doc.apply(cmd), doc.status.current()
+    before = dumps_track(doc.track)
+    cmd = InsertPiece("s-bend", 3, {})
+    assert doc.apply(cmd), doc.status.current()
+    piece = doc.track.points[4 : cmd.new_index + 1]
+    assert {p.curl for p in piece} == {90.0} and {tuple(p.walls) for p in piece} == {(2.0, 0.0)}
+    assert doc.track.surface_list() == ["dirt"] * len(doc.track.segments)
+    doc.undo()
+    assert dumps_track(doc.track) == before
+
+
 def test_a_steep_joint_is_refused():
     track = new_track()
     track.points[2].pos = (80.0, 30.0, 10.0)
