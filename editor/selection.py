@@ -2,9 +2,9 @@
 
 The transforms work about the selection's centre (the middle of its bounding box) and keep
 heights: rotating turns about the vertical axis, scaling moves the points towards or away from
-the centre in all three axes, mirroring reflects them across a vertical plane. Handles of
-unselected points across a joint follow by the G1 rules (continuity.resolve_moves), as they do
-for a drag; a transform those rules cannot keep smooth, or that folds the road, is refused.
+the centre in all three axes, mirroring reflects them across a vertical plane. Unselected
+handles next to them follow by the G1 rules (continuity.resolve_moves), as they do for a drag;
+a transform those rules cannot keep smooth, or that folds the road, is refused.
 
 Rotating and scaling only move points, so they are MovePoints (a held key merges into one undo
 step). A mirror also turns the road's bank the other way and swaps the walls (a reflection
@@ -89,8 +89,9 @@ def _chosen(track, indices: Iterable[int], what: str) -> list[int]:
     chosen = sorted(set(indices))
     if not chosen:
         raise EditRefused(NOTHING_SELECTED)
-    if any(not 0 <= i < len(track.points) for i in chosen):
-        raise EditRefused(f"there is no point {max(chosen)}")
+    missing = [i for i in chosen if not (isinstance(i, int) and 0 <= i < len(track.points))]
+    if missing:
+        raise EditRefused(f"there is no point {missing[0]}")
     if len(chosen) < 2:
         raise EditRefused(f"select two or more points to {what} them")
     return chosen
@@ -160,7 +161,7 @@ class MirrorPoints(_Structural):
 
     def _edit(self, track, log: _Log) -> None:
         chosen = _chosen(track, self.indices, "mirror")
-        n = self.normal
+        n = self.normal.copy()
         n[1] = 0.0
         if not np.isfinite(n).all() or np.linalg.norm(n) < 1e-9:
             raise EditRefused("a mirror needs a horizontal direction to mirror across")

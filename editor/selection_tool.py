@@ -64,7 +64,8 @@ class SelectionGestures:
             return set()
         return set(self.points) if primary in self.points else {primary}
 
-    def set(self, tool, points: set[int], primary: int | None) -> None:
+    def choose(self, tool, points: set[int], primary: int | None) -> None:
+        """The selection becomes `points` with `primary` (added to them) the tool's point."""
         self.points = set(points)
         if primary is not None:
             self.points.add(primary)
@@ -74,7 +75,7 @@ class SelectionGestures:
         """Esc: keep only the primary point. False when there was nothing to drop."""
         if len(self.chosen(tool)) < 2:
             return False
-        self.set(tool, set(), tool.selected)
+        self.choose(tool, set(), tool.selected)
         return True
 
     def sync(self, tool) -> None:
@@ -92,17 +93,17 @@ class SelectionGestures:
         release); the primary moves to `hit` unless that toggle is still undecided."""
         members = self.chosen(tool)
         if hit in members:
-            self.set(tool, members, hit)
+            self.choose(tool, members, hit)
             return shift
         if shift:
             return True
-        self.set(tool, set(), hit)
+        self.choose(tool, set(), hit)
         return False
 
     def start_drag(self, tool, hit: int) -> None:
         """A Shift-press on an unselected point turned into a drag: it becomes the selection."""
         if hit not in self.chosen(tool):
-            self.set(tool, set(), hit)
+            self.choose(tool, set(), hit)
 
     def drag_moves(self, tool, index: int, new: np.ndarray) -> dict[int, tuple]:
         """Dragging point `index` to `new`: every selected point moves by the same offset."""
@@ -118,7 +119,7 @@ class SelectionGestures:
         self.box_hits = points_in_box(camera, tool.points_array(), start, now)
 
     def released(self, tool, drag, pos, button: int) -> None:
-        """The end of a left-button gesture: a box selects, a click toggles or clears."""
+        """The end of a left-button gesture: a box selects, a click toggles or drops the group."""
         box, hits = self.box, self.box_hits
         self.box, self.box_hits = None, set()
         if button != 1:
@@ -136,12 +137,12 @@ class SelectionGestures:
         elif drag.kind == "point" and drag.toggle and click:
             self._toggle(tool, drag.index)
         elif drag.kind == "point" and click and drag.index is not None:
-            self.set(tool, set(), drag.index)  # a click in a selection picks out that point
+            self.choose(tool, set(), drag.index)  # a click in a selection picks out that point
 
     def _select_box(self, tool, hits: set[int], adding: bool) -> None:
         members = self.chosen(tool) | hits if adding else hits
         primary = tool.selected if tool.selected in members else min(members, default=None)
-        self.set(tool, members, primary)
+        self.choose(tool, members, primary)
 
     def _toggle(self, tool, i: int) -> None:
         members = self.chosen(tool)
@@ -151,13 +152,13 @@ class SelectionGestures:
         else:
             members.add(i)
             primary = i
-        self.set(tool, members, primary)
+        self.choose(tool, members, primary)
 
     def applied(self, tool, cmd) -> None:
         """A paste or duplicate was accepted: its run is the selection, its end the primary."""
         pasted = getattr(cmd, "new_points", None)
         if pasted:
-            self.set(tool, pasted, tool.selected)
+            self.choose(tool, pasted, tool.selected)
             self._point_count = len(tool.track.points)
 
     # --- copy and paste ---------------------------------------------------------------------

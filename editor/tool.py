@@ -100,7 +100,7 @@ class EditorTool:
     @selection.setter
     def selection(self, points: set[int]) -> None:
         primary = self.selected if self.selected in points else min(points, default=None)
-        self.group.set(self, points, primary)
+        self.group.choose(self, points, primary)
 
     @property
     def dragging_point(self) -> bool:
