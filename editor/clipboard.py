@@ -4,14 +4,17 @@ A copy takes the selected run: the segments all of whose points are selected, wh
 one another along the track. It is kept as a `Run`, in the run's own frame: its first point at
 the origin, heading +x (turned about the vertical axis only, so its climbs and banks stay).
 
-Pasting inserts the run after a joint: turned about the vertical axis to leave the joint in
-the track's direction there, its first point on the joint. The track that came after the joint
-continues from the run's end, carried rigidly (turned about the vertical axis by the run's
-change of heading, and moved by its change of place), as a piece carries it. On a circuit the
-segment that closes the loop is reshaped instead, so the loop still closes: its end keeps the
-start line's direction and its start follows the carried track. Where the run's slope at either
-end differs from the track's, the G1 rules turn the free handle next to that joint
-(continuity.resolve_moves). A paste that cannot stay smooth or folds the road is refused.
+Pasting inserts the run after a joint (at the end of an open track it grows the track): turned
+about the vertical axis to leave the joint in the track's direction there, its first point on
+the joint. The track that came after the joint continues from the run's end, carried rigidly
+(turned about the vertical axis by the run's change of heading, and moved by its change of
+place), as a piece carries it. A circuit must still close at its start line, which stays put:
+there each point of the rest makes only a share of that motion, all of it at the run's end and
+less and less along the rest, none at the start line, so the loop bends back gradually (a
+piece, editor/pieces.py, redraws the closing segment instead; a pasted run is often long, and
+spreading the change keeps more circuits valid). Where the run's slope at either end differs
+from the track's, the G1 rules turn the free handle next to that joint (continuity.
+resolve_moves). A paste that cannot stay smooth or folds the road is refused.
 
 The run keeps its banks and cross-sections, its rolls starting from the joint's; the track after
 it rolls on by the run's own change of roll (a copied corkscrew's turns). Checkpoints stay on
