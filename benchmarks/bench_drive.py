@@ -6,6 +6,11 @@ simulation's own bookkeeping. Prints simulated seconds per wall second (the rati
 time; target ≥ 30×, i.e. ≤ 0.28 ms per 120 Hz step) against a baseline measured in the same
 run: the cost of one small numpy operation on this machine, so the step's cost can also be
 read as "so many numpy calls".
+
+`--curled` instead times the shipped version-2 tracks (pipe.trk: half-pipe and tube;
+surfaces.trk) against default.trk, a version-1 track, in the same run: each drives the same
+number of steps, in turns, a few rounds, and the fastest round of each counts. Prints each
+track's milliseconds per step and its ratio to the version-1 track's.
 """
 
 from __future__ import annotations
@@ -89,13 +94,49 @@ def run(path: str, laps: int, boost: bool) -> dict:
     }  # fmt: skip
 
 
+CURLED = ("default.trk", "pipe.trk", "surfaces.trk")  # the first is the baseline
+
+
+def step_cost(path: Path, steps: int) -> float:
+    """Milliseconds per step of the autopilot's race on the track, over its first steps."""
+    sim = RaceSim(TrackGeometry(load_track(path)), laps=None, countdown=0.0, autopilot=True)
+    sim.step()  # the autopilot plans on its first step: not part of the cost of a step
+    start = time.perf_counter()
+    for _ in range(steps):
+        sim.step()
+    return 1e3 * (time.perf_counter() - start) / steps
+
+
+def compare(names: tuple[str, ...], steps: int, rounds: int) -> dict[str, float]:
+    """Fastest ms per step of each track over `rounds` rounds, the tracks taking turns."""
+    best = {name: float("inf") for name in names}
+    for _ in range(rounds):
+        for name in names:
+            best[name] = min(best[name], step_cost(ROOT / "tracks" / name, steps))
+    return best
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("track", nargs="?", default=str(ROOT / "tracks" / "default.trk"))
     ap.add_argument("--laps", type=int, default=2)
     ap.add_argument("--boost", action="store_true")
     ap.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    ap.add_argument("--curled", action="store_true",
+                    help="time the version-2 tracks against default.trk (same run)")
+    ap.add_argument("--steps", type=int, default=3000, help="steps per track and round")
+    ap.add_argument("--rounds", type=int, default=3)
     args = ap.parse_args(argv)
+    if args.curled:
+        best = compare(CURLED, args.steps, args.rounds)
+        base = best[CURLED[0]]
+        if args.json:
+            print(json.dumps({"ms_per_step": best,
+                              "ratio": {k: v / base for k, v in best.items()}}))  # fmt: skip
+        else:
+            for name, ms in best.items():
+                print(f"{name:14} {ms:.3f} ms per step, {ms / base:.2f}× {CURLED[0]}")
+        return 0
     op = numpy_op_cost()
     r = run(args.track, args.laps, args.boost)
     r["numpy_op_us"] = op * 1e6

@@ -1,4 +1,4 @@
-"""Designs the five shipped tracks and writes them to tracks/*.trk.
+"""Designs the seven shipped tracks and writes them to tracks/*.trk.
 
     PYTHONPATH=. python tools/make_tracks.py [--check] [--out DIR]
 
@@ -6,7 +6,9 @@ Each track is laid out like a road engineer would: a chain of *pieces* (straight
 arcs, a loop) driven by a turtle in the plan (x, z), with a height profile (each piece ends at
 a given height and grade: cubic Hermite in the plan arc length, so grades join smoothly) and a
 roll profile (every banked arc is banked into its turn, with a smooth ramp on its first and last
-sub-segment; a corkscrew straight adds ±360°). Every piece is cut into cubic Bezier segments
+sub-segment; a corkscrew straight adds ±360°), a curl profile (a piece may curl the road into a
+half-pipe or a tube, eased over the piece) and a surface per piece. Every piece is cut into cubic
+Bezier segments
 whose handles come from the exact derivatives of that description, so each joint's two handles
 lie on the joint's tangent line: G1 by construction, and the curves follow the design to a few
 millimetres. Coordinates are rounded to 0.1 mm, so a rerun writes the same bytes.
@@ -28,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gforce.physics.trackline import sample_curls
 from gforce.track.build import TrackGeometry
 from gforce.track.model import Track, TrackPoint
 from gforce.track.trackfile import dumps_track, save_track
@@ -52,6 +55,8 @@ class Piece:
     roll_add: float = 0.0  # straight: a corkscrew, degrees added over the piece
     shift: float = 0.0  # loop: sideways shift to the right over the loop
     ramp: float = 30.0  # arc: length of the bank ramp at each end
+    curl_end: float | None = None  # degrees of curl at the end, eased over the piece (None: kept)
+    surface: str = "asphalt"
     max_seg: float = 100.0  # longest segment
     max_deg: float = 60.0  # most turning in one segment
     # filled in by the layout
@@ -62,17 +67,19 @@ class Piece:
     g0: float = 0.0
     heading: float = 0.0  # radians at the start
     base_roll: float = 0.0  # roll before this piece's own bank (corkscrews move it)
+    curl0: float = 0.0  # curl at the start
 
 
-def straight(length, dy=0.0, grade_end=0.0, roll_add=0.0, max_seg=100.0) -> Piece:
+def straight(length, dy=0.0, grade_end=0.0, roll_add=0.0, max_seg=100.0, curl_end=None,
+             surface="asphalt") -> Piece:  # fmt: skip
     return Piece("straight", float(length), dy=dy, grade_end=grade_end, roll_add=roll_add,
-                 max_seg=max_seg)  # fmt: skip
+                 max_seg=max_seg, curl_end=curl_end, surface=surface)  # fmt: skip
 
 
-def arc(turn, radius, bank=0.0, dy=0.0, grade_end=0.0, ramp=30.0) -> Piece:
+def arc(turn, radius, bank=0.0, dy=0.0, grade_end=0.0, ramp=30.0, surface="asphalt") -> Piece:
     length = radius * math.radians(abs(turn))
     return Piece("arc", length, turn=float(turn), radius=float(radius), bank=float(bank),
-                 dy=dy, grade_end=grade_end, ramp=ramp)  # fmt: skip
+                 dy=dy, grade_end=grade_end, ramp=ramp, surface=surface)  # fmt: skip
 
 
 def loop(radius, shift) -> Piece:
@@ -91,10 +98,12 @@ class Design:
     def __init__(self, name, pieces, closed, width, checkpoints=(), heading_deg=0.0):
         self.name, self.pieces, self.closed, self.width = name, pieces, closed, float(width)
         self.checkpoint_fractions = checkpoints
-        x = z = y = g = s = roll = 0.0
+        x = z = y = g = s = roll = curl = 0.0
         psi = math.radians(heading_deg)
         for p in pieces:
             p.s0, p.x0, p.z0, p.y0, p.g0, p.heading, p.base_roll = s, x, z, y, g, psi, roll
+            p.curl0 = curl
+            curl = p.curl_end if p.curl_end is not None else curl
             end = self.local(p, np.array([p.length]))[0]
             x, y, z = (float(v) for v in end)
             g = p.grade_end
@@ -106,6 +115,8 @@ class Design:
         self.breaks = self._roll_breaks()
         if closed and (self.roll(0.0) != self.roll(s) or self.roll(0.0)[1] != 0.0):
             raise ValueError(f"{name}: the roll at the seam must be level and unbanked")
+        if closed and curl != 0.0:
+            raise ValueError(f"{name}: the road must be flat across at the seam")
         if closed:
             gap = math.dist((x, y, z), (0.0, 0.0, 0.0))
             turn = math.degrees(psi - math.radians(heading_deg)) % 360.0
@@ -173,6 +184,14 @@ class Design:
                 return ra + (rb - ra) * t * t * (3 - 2 * t), (rb - ra) * 6 * t * (1 - t) / (sb - sa)
         return ks[-1][1], 0.0
 
+    def curl(self, p: Piece, sig: float) -> tuple[float, float]:
+        """Curl (degrees) and its rate (degrees per station metre) at local station sig of p:
+        eased (smoothstep) from the previous piece's curl to its own curl_end."""
+        c1 = p.curl_end if p.curl_end is not None else p.curl0
+        t = min(1.0, max(0.0, sig / p.length))
+        return (p.curl0 + (c1 - p.curl0) * t * t * (3 - 2 * t),
+                (c1 - p.curl0) * 6 * t * (1 - t) / p.length)  # fmt: skip
+
     def stations(self, p: Piece) -> list[float]:
         """Local stations of the joints in piece p (0 and its length included)."""
         if p.kind == "loop":  # quarter points: slopes 0° / 90°, never near 45°
@@ -187,11 +206,13 @@ class Design:
     def track(self) -> Track:
         points: list[TrackPoint] = []
         segments: list[list[int]] = []
+        surfaces: list[str] = []
         joint_s: list[float] = []
 
-        def add(pos, roll) -> int:
+        def add(pos, roll, curl=0.0) -> int:
             pos = tuple(_tidy(v) for v in pos)
-            points.append(TrackPoint(pos, _tidy(roll), self.width))
+            curl = _tidy(min(360.0, max(0.0, curl)))
+            points.append(TrackPoint(pos, _tidy(roll), self.width, curl=curl))
             return len(points) - 1
 
         h = 1e-3
@@ -207,19 +228,22 @@ class Design:
                           - self.local(p, np.array([a - h, b - h]))) / (2 * h)  # fmt: skip
                 ra, rra = self.roll(p.s0 + a)
                 rb, rrb = self.roll(p.s0 + b)
+                ca, rca = self.curl(p, a)
+                cb, rcb = self.curl(p, b)
                 if prev is None:
-                    prev = add(pa, ra)
+                    prev = add(pa, ra, ca)
                     joint_s.append(p.s0 + a)
                 # handles a third of the way, lengthened on curves the way a cubic best
                 # follows a circular arc (4/3·tan(θ/4) of the radius): exact on straights
                 cos_t = np.dot(da, db) / (np.linalg.norm(da) * np.linalg.norm(db))
                 theta = math.acos(min(1.0, max(-1.0, float(cos_t))))
                 stretch = 4.0 * math.tan(theta / 4.0) / theta if theta > 1e-9 else 1.0
-                h1 = add(pa + stretch * da * d / 3.0, ra + rra * d / 3.0)
-                h2 = add(pb - stretch * db * d / 3.0, rb - rrb * d / 3.0)
+                h1 = add(pa + stretch * da * d / 3.0, ra + rra * d / 3.0, ca + rca * d / 3.0)
+                h2 = add(pb - stretch * db * d / 3.0, rb - rrb * d / 3.0, cb - rcb * d / 3.0)
                 closing = self.closed and pi == last_piece and sub == len(st) - 2
-                end = 0 if closing else add(pb, rb)
+                end = 0 if closing else add(pb, rb, cb)
                 segments.append([prev, h1, h2, end])
+                surfaces.append(p.surface)
                 if not closing:
                     joint_s.append(p.s0 + b)
                 prev = end
@@ -232,7 +256,9 @@ class Design:
                 checkpoints.append(j)
         # joint j (in driving order) is the first point of segment j
         cp_points = sorted((segments[j][0] for j in checkpoints), key=lambda i: _order(segments, i))
-        return Track(points, segments, self.closed, self.name, cp_points)
+        if all(name == "asphalt" for name in surfaces):
+            surfaces = []  # as the version-1 tracks always were
+        return Track(points, segments, self.closed, self.name, cp_points, surfaces=surfaces)
 
 
 def _order(segments, point) -> int:
@@ -360,12 +386,59 @@ def sprint_track() -> Design:
     return Design("Sprint", pieces, False, 13.0, checkpoints=(0.2, 0.4, 0.6, 0.8))
 
 
+def pipe_track() -> Design:
+    """An oval whose main straight curls the road up into a half-pipe, closes it into a tube
+    that makes a full roll, and opens it out again; a corkscrew on the back straight rolls back."""
+    r, side = 90.0, 630.0
+    pieces = [
+        straight(60.0),  # start/finish, a flat road
+        straight(70.0, curl_end=180.0),  # curling up into a half-pipe
+        straight(80.0),
+        straight(70.0, curl_end=360.0),  # closing into a tube
+        straight(180.0, roll_add=360.0),  # a full roll inside the tube
+        straight(70.0, curl_end=0.0),  # opening out onto the road again
+        straight(side - 590.0),
+        arc(180, r, bank=15),
+        straight(250.0),
+        straight(130.0, roll_add=-360.0),  # the corkscrew that rolls back
+        straight(side - 380.0),
+        arc(180, r, bank=15),
+        straight(60.0),  # the rest of the main straight, up to the line
+    ]
+    return Design("Pipe", pieces, True, 14.0, checkpoints=(0.25, 0.5, 0.75))
+
+
+def surfaces_track() -> Design:
+    """A rounded rectangle of asphalt, a dirt corner and straight, an ice straight and corner,
+    and two boost pads."""
+    r = 100.0
+    pieces = [
+        straight(120.0),  # start/finish
+        straight(30.0, surface="boost"),
+        straight(110.0),
+        arc(90, r, bank=8, surface="dirt"),
+        straight(150.0, surface="dirt"),
+        arc(90, r, bank=12),
+        straight(80.0),
+        straight(140.0, surface="ice"),
+        straight(80.0),
+        arc(90, r, surface="ice"),
+        straight(30.0, surface="boost"),
+        straight(120.0),
+        arc(90, r, bank=12),
+        straight(40.0),  # up to the line
+    ]
+    return Design("Surfaces", pieces, True, 13.0, checkpoints=(0.25, 0.5, 0.75))
+
+
 TRACKS = {
     "default.trk": default_circuit,
     "loop.trk": loop_track,
     "spiral.trk": spiral_track,
     "corkscrew.trk": corkscrew_track,
     "sprint.trk": sprint_track,
+    "pipe.trk": pipe_track,
+    "surfaces.trk": surfaces_track,
 }
 
 
@@ -478,6 +551,17 @@ def features(name: str, geom: TrackGeometry) -> list[str]:
     elif name == "sprint.trk":
         assert not geom.closed
         lines.append(f"sprint: open, {m['length']:.0f} m, climbs {m['height_range']:.1f} m")
+    elif name == "pipe.trk":
+        curl = np.degrees(sample_curls(geom))
+        tube = curl >= 359.9
+        roll_in_tube = float(np.ptp(cl.roll[tube])) if tube.any() else 0.0
+        assert geom.closed and (np.abs(curl - 180.0) < 0.1).any() and roll_in_tube >= 359.9
+        lines.append(f"pipe: half-pipe {np.sum(np.abs(curl - 180.0) < 0.1)} samples, tube "
+                     f"{tube.sum()} samples with a {roll_in_tube:.0f}° roll inside")  # fmt: skip
+    elif name == "surfaces.trk":
+        used = set(geom.track.surface_list())
+        assert {"asphalt", "dirt", "ice", "boost"} <= used, used
+        lines.append(f"surfaces: {', '.join(sorted(used))}")
     return lines
 
 

@@ -28,7 +28,8 @@ from gforce.track.sweep import ROAD, WALL
 
 from . import collision
 
-MAX_INTERVALS = 8  # sample intervals per chunk of the index (at most about 14 m of track)
+MAX_INTERVALS = 8  # sample intervals per chunk of the index (at most about 14 m of track) ...
+MAX_DRIVE_TRIANGLES = 64  # ... and no more drive triangles than this (a curled profile has more)
 GRID_FROM = 800  # chunks: from here on a grid beats testing every chunk sphere
 CURVED_EPS = 1e-12  # squared difference of two unit normals across a face: it curves across
 LOW_WALL = 0.05  # m: a wall face narrower than this (its smallest altitude) is a kerb
@@ -74,7 +75,8 @@ class ChunkIndex:
         offset = 0
         for c, n in zip(chunks, counts.tolist(), strict=True):
             intervals = c.last_ring - c.first_ring
-            parts = max(1, math.ceil(intervals / MAX_INTERVALS))
+            per_part = min(MAX_INTERVALS, max(1, MAX_DRIVE_TRIANGLES // _drive_per_interval(c)))
+            parts = max(1, math.ceil(intervals / per_part))
             cuts = np.linspace(0, intervals, parts + 1).round().astype(np.int64)[:-1]
             starts.extend((offset + cuts * c.tris_per_interval).tolist())
             offset += n
@@ -164,6 +166,10 @@ class ChunkIndex:
         if not len(self.all.tris):
             return 0.0
         return float(self.all.tris.corners()[:, :, 1].max())
+
+
+def _drive_per_interval(chunk: Chunk) -> int:
+    return max(1, int(chunk.drive[: chunk.tris_per_interval].sum()))
 
 
 def _corner_normals(geom: TrackGeometry, chunk: Chunk) -> np.ndarray | None:
