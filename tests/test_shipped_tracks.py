@@ -19,7 +19,8 @@ from gforce.track.verify import check_track
 
 ROOT = Path(__file__).resolve().parent.parent
 TRACKS = ROOT / "tracks"
-NAMES = ["default.trk", "loop.trk", "spiral.trk", "corkscrew.trk", "sprint.trk"]
+NAMES = ["default.trk", "loop.trk", "spiral.trk", "corkscrew.trk", "sprint.trk", "pipe.trk",
+         "surfaces.trk"]
 DECK = 0.6  # road surface to underside (game/track/sweep.py)
 WALL_T = 0.6
 
