@@ -12,13 +12,18 @@ How a piece is made
   (a hairpin 180°, a helix 360° per turn, the others none).
 - The track after the joint is carried along rigidly by the piece's exit transform: the turn
   about y and the translation from the joint to the piece's end. Turning about y keeps every
-  level frame level, so the rest of the track drives exactly as before. On a circuit the
-  segment that closes back to the start is redrawn as a cubic along the tangents at its two
-  ends (as closing a loop draws it); when that cannot be built the document refuses the piece.
+  level frame level, so the rest of the track drives exactly as before.
+- A circuit must still close at its start line, so there the rest of the loop bends back
+  gradually instead (as a paste does): each joint, with its handles, makes a share of the exit
+  transform, all of it at the piece and none at the start line. That works for the pieces that
+  move the road (a loop, a corkscrew, a jump, an S-bend, a helix of whole turns); one that turns
+  the road round (a hairpin, half a helix) is refused on a circuit, as the rest of the loop
+  cannot turn back after it: place it before closing the loop. Whatever the rest cannot follow
+  without folding or turning too fast, the document refuses, saying where.
 - Corkscrew rolls are kept as numbers: the track after a corkscrew carries +360° per turn
   (the same frames). A circuit's rolls must come back to the start's roll, so on a circuit the
-  redrawn closing segment unwinds them, as closing an open track after a corkscrew does: give
-  a circuit two corkscrews of opposite sides to avoid that.
+  last segment unrolls them (refused when it is too short for that), as closing an open track
+  after a corkscrew does: two corkscrews to opposite sides need no unrolling.
 
 The pieces (parameters in metres and degrees; `side` is "right" or "left")
 - loop (radius): a vertical circle with roll 0, upside down at its top and out upright, shifted
@@ -73,6 +78,7 @@ LOOP_ROOM_M = 4.0  # a loop's exit passes this far (plus the width) beside its e
 HELIX_ROOM_M = 4.0  # height between the turns of a helix, above the walls
 MAX_GRADE_DEG = 30.0  # steepest climb of a helix, grade at the joint included
 MAX_SEGMENT_TURN_DEG = 45.0  # an arc is cut into cubics of at most this much turn
+MAX_CIRCUIT_TURN_DEG = 100.0  # a circuit's rest cannot bend back after a piece turning more
 UNROLL_DEG_PER_M = 12.0  # a circuit's redrawn last segment unrolls a corkscrew at most this fast
 
 
@@ -534,12 +540,16 @@ class InsertPiece(_Structural):
         moving = sorted({i for k in rest for i in segs[k]} - fixed)
         if not moving:
             return set()
+        net = math.remainder(turn, 2.0 * math.pi)  # whole turns (a helix's) turn nothing
+        if track.closed and abs(net) > math.radians(MAX_CIRCUIT_TURN_DEG):
+            raise EditRefused(f"on a circuit the rest of the loop cannot turn back after a piece "
+                              f"that turns it {abs(math.degrees(net)):.0f}°: place it before "
+                              "closing the loop")  # fmt: skip
         go = np.ones(len(moving))
         if track.closed:
             stay = _loop_weights(track, rest)
             go -= np.array([stay[i] for i in moving])
         rel = np.array([track.points[i].pos for i in moving], dtype=float) - frame.origin
-        net = math.remainder(turn, 2.0 * math.pi)  # whole turns (a helix's) turn nothing
         if abs(abs(net) - math.pi) < 1e-9:
             net = math.copysign(math.pi, turn)  # half a turn: the way the piece turned
         theta = net * go

@@ -181,7 +181,10 @@ def test_on_a_circuit_a_piece_the_rest_cannot_follow_is_refused_with_the_track_u
     doc = document(oval())
     before = doc.track.copy()
     assert not doc.apply(InsertPiece("hairpin", 0, {}))  # it would turn the circuit round
-    assert doc.status.current().startswith("refused: segments[")
+    assert "cannot turn back after a piece that turns it 180°" in doc.status.current()
+    assert doc.track == before
+    assert not doc.apply(InsertPiece("helix", 6, {"turns": 0.25, "radius": 15.0, "climb": 0.0}))
+    assert doc.status.current().startswith("refused: segments[")  # the document's own rules
     assert doc.track == before
     # two turns of corkscrew to unroll in a last segment of some 25 m: too fast
     doc = document(oval(joints=24))
