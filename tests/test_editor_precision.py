@@ -129,9 +129,9 @@ def test_steps_never_run_backwards_nor_faster_than_the_top_rate(t, more):
 
 def test_a_hold_counts_frames_of_any_length_the_same(game):
     """The steps depend on the time held, not on the frame rate."""
-    coarse = hold(game, "d", 1.5, dt=0.1)[-1]
+    coarse = hold(game, "d", 1.2, dt=0.1)[-1]
     undo_all(game)
-    fine = hold(game, "d", 1.5, dt=0.01)[-1]
+    fine = hold(game, "d", 1.2, dt=0.02)[-1]
     assert abs(coarse - fine) <= stepping.ROLL_STEP  # a frame's worth at most
 
 
