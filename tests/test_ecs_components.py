@@ -14,6 +14,7 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 
 import esper  # noqa: E402
+import numpy as np  # noqa: E402
 
 import gforce.components  # noqa: E402
 from gforce import resources  # noqa: E402
@@ -71,6 +72,8 @@ def test_every_component_type_is_written_and_read_in_real_frames(monkeypatch, tm
             game.frame(dt=1 / 30)
         game.res.bus.send(Requested(Request.EDITOR))
         game.res.tool.selected = 4  # as a click on point 4 does
+        game.res.tool.group.box = ((10.0, 10.0), (100.0, 80.0))  # a Ctrl+drag box under way
+        game.res.tool.sketch.stroke = [np.zeros(3), np.array([8.0, 0.0, 0.0])]  # a K+drag too
         for _ in range(3):
             game.frame(dt=1 / 30)
     finally:
