@@ -62,6 +62,8 @@ class PiecePlacement:
 
     # --- opening and closing ------------------------------------------------------------------
     def open(self, tool) -> list:
+        if tool.dragging_point:
+            return []  # one edit at a time: the drag goes on
         track = tool.track
         j = piece_joint(track, tool.selected)
         if j is None:
