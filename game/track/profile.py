@@ -106,55 +106,68 @@ def arc_angle(curl_rad: np.ndarray, width: np.ndarray) -> np.ndarray:
     return np.minimum(np.maximum(curl_rad, 1e-12), limit)
 
 
-def _normal_table() -> tuple[np.ndarray, np.ndarray]:
-    """Every ring vertex's normal is ± one of the arc's normals n_k (k = 0..N) or ± one of its
-    directions d_k (k + N + 1): (index, sign) per ring vertex."""
+def _normal_table() -> np.ndarray:
+    """Every ring vertex's normal is one of the arc's normals n_k (k = 0..N), its directions
+    d_k (k + N + 1), or one of those reversed (+ 2N + 2): its index in that table."""
     n_, d_ = (lambda k: k), (lambda k: _N + 1 + k)
-    faces = [(n_(k), n_(k + 1), 1.0) for k in range(_N)]  # road: smooth
-    faces += [(d_(_N),) * 2 + (-1.0,), (n_(_N),) * 2 + (1.0,), (d_(_N),) * 2 + (1.0,)]  # wall
-    faces += [(n_(_N),) * 2 + (-1.0,)]  # outer bottom to the skin: the skin's normal
-    faces += [(n_(k), n_(k - 1), -1.0) for k in range(_N, 0, -1)]  # skin: smooth
-    faces += [(n_(0),) * 2 + (-1.0,)]
-    faces += [(d_(0),) * 2 + (-1.0,), (n_(0),) * 2 + (1.0,), (d_(0),) * 2 + (1.0,)]  # wall
-    index = np.array([(a, b) for a, b, _ in faces]).reshape(-1)
-    sign = np.repeat([sg for _, _, sg in faces], 2)
-    return index, sign[None, :, None]
+    neg = 2 * _N + 2
+    faces = [(n_(k), n_(k + 1)) for k in range(_N)]  # road: smooth
+    faces += [(neg + d_(_N),) * 2, (n_(_N),) * 2, (d_(_N),) * 2]  # right wall: inner, top, outer
+    faces += [(neg + n_(_N),) * 2]  # outer bottom to the skin: the skin's normal
+    faces += [(neg + n_(k), neg + n_(k - 1)) for k in range(_N, 0, -1)]  # skin: smooth
+    faces += [(neg + n_(0),) * 2]
+    faces += [(neg + d_(0),) * 2, (n_(0),) * 2, (d_(0),) * 2]  # left wall: outer, top, inner
+    return np.array(faces).reshape(-1)
 
 
-_NORMAL_INDEX, _NORMAL_SIGN = _normal_table()
-_OUTWARD = np.array([1.0, -1.0])[None, :, None]  # right end: along the arc; left: against it
+_NORMAL_INDEX = _normal_table()
+_OUTWARD = np.array([1.0, -1.0])[None, :]  # right end: along the arc; left: against it
+_SKIN = slice(_N + 4, 2 * _N + 5)  # the skin's points in the polygon (S_N first)
 
 
 def section(width, curl_rad, walls):
     """The profile at n samples in the frame's (right, up) plane: (polygon (n, POLYGON, 2),
     ring positions (n, RING, 2), ring normals (n, RING, 2)). width (n,), curl_rad (n,)
-    radians, walls (n, 2) left and right heights in metres."""
+    radians, walls (n, 2) left and right heights in metres.
+
+    Points of the plane are complex numbers x + iy here (one operation moves both). With
+    h = e^(iφ/2), the arc point r·(sin φ, 1 − cos φ) is 2r·sin(φ/2)·h (exact near φ = 0), the
+    arc's direction there is h² and its normal i·h².
+    """
+    n = len(width)
     theta = arc_angle(curl_rad, width)
-    radius = width / theta
-    phi = theta[:, None] * _FRACTION[None, :]  # (n, N+1)
-    sin_p, cos_p = np.sin(phi), np.cos(phi)
-    frame = np.empty((len(width), 2 * _N + 2, 2))  # arc normals n_k, then directions d_k
-    frame[:, : _N + 1, 0] = -sin_p
-    frame[:, : _N + 1, 1] = cos_p
-    frame[:, _N + 1 :, 0] = cos_p
-    frame[:, _N + 1 :, 1] = sin_p
-    arc = np.empty((len(width), _N + 1, 2))
-    x = arc[:, :, 0] = radius[:, None] * sin_p  # r·sin φ
-    arc[:, :, 1] = x * sin_p / (1.0 + cos_p)  # r·(1 − cos φ), exact near φ = 0
-    normal = frame[:, : _N + 1]
-    skin = arc - DECK_DEPTH * normal
+    half = np.exp((0.5j * theta)[:, None] * _FRACTION[None, :])  # (n, N+1)
+    table = np.empty((n, 4 * _N + 4), np.complex128)  # normals n_k, directions d_k, reversed
+    direction = table[:, _N + 1 : 2 * _N + 2]
+    np.multiply(half, half, out=direction)
+    normal = table[:, : _N + 1]
+    np.multiply(direction, 1j, out=normal)
+    np.negative(table[:, : 2 * _N + 2], out=table[:, 2 * _N + 2 :])
+    polygon = np.empty((n, POLYGON), np.complex128)
+    arc = polygon[:, : _N + 1]
+    np.multiply((2.0 * width / theta)[:, None] * half.imag, half, out=arc)
+    polygon[:, _SKIN] = (arc - DECK_DEPTH * normal)[:, ::-1]
     # The wall blocks, right then left: outward along the arc at each end, its normal there.
-    ends = arc[:, _N::-_N]  # (n, 2, 2): right, left
+    ends = arc[:, _N::-_N]  # (n, 2): right, left
     n_end = normal[:, _N::-_N]
-    t_end = frame[:, 2 * _N + 1 : _N : -_N] * _OUTWARD
-    height, thick = _wall_sizes(arc[:, _N, 0], sin_p[:, _N], cos_p[:, _N], walls[:, ::-1])
-    inner = ends + height[:, :, None] * n_end
-    across = thick[:, :, None] * t_end
-    outer = inner + across
-    bottom = ends + across - DECK_DEPTH * n_end
-    polygon = np.concatenate((arc, inner[:, :1], outer[:, :1], bottom[:, :1], skin[:, ::-1],
-                              bottom[:, 1:], outer[:, 1:], inner[:, 1:]), axis=1)  # fmt: skip
-    return polygon, polygon[:, _RING_POLY], _NORMAL_SIGN * frame[:, _NORMAL_INDEX]
+    t_end = table[:, 2 * _N + 1 : _N : -_N] * _OUTWARD
+    height, thick = _wall_sizes(arc[:, _N].real, direction[:, _N].imag, direction[:, _N].real,
+                                walls[:, ::-1])  # fmt: skip
+    corners = np.empty((n, 3, 2), np.complex128)  # inner top, outer top, outer bottom
+    inner = corners[:, 0] = ends + height * n_end
+    across = thick * t_end
+    corners[:, 1] = inner + across
+    corners[:, 2] = ends + across - DECK_DEPTH * n_end
+    polygon[:, _N + 1 : _N + 4] = corners[:, :, 0]
+    polygon[:, 2 * _N + 5 :] = corners[:, ::-1, 1]
+    ring = np.take(polygon, _RING_POLY, axis=1)
+    normals = np.take(table, _NORMAL_INDEX, axis=1)
+    return _xy(polygon), _xy(ring), _xy(normals)
+
+
+def _xy(z: np.ndarray) -> np.ndarray:
+    """Complex points (n, m) as (n, m, 2) float64 x, y: the same memory."""
+    return z.view(np.float64).reshape(*z.shape, 2)
 
 
 def _wall_sizes(end_x, s, c, walls):
