@@ -74,11 +74,12 @@ EDITOR_KEYS = [
 ]
 
 
-def editor_status(document, selected: int | None, status: str) -> str:
-    """The editor's status line: the selected point (index, kind, position, roll, width), or
-    the track in brief; then the latest message (a refusal, undo, saved...)."""
+def editor_status(document, selected: int | None, status: str, chosen: int = 1) -> str:
+    """The editor's status line: how many points are selected when several are, the selected
+    point (index, kind, position, roll, width), or the track in brief; then the latest message
+    (a refusal, undo, saved...)."""
     track = document.track
-    parts = []
+    parts = [f"{chosen} points selected"] if chosen > 1 else []
     if selected is not None and selected < len(track.points):
         i = selected
         p = track.points[i]
@@ -120,7 +121,8 @@ class HudSystem(esper.Processor):
         message = doc.status.current()
         if ui.mode is Mode.EDITOR:
             hud.title = f"EDITOR — {name}{' •' if doc.dirty else ''}"
-            hud.status = editor_status(doc, self.tool.selected, message)
+            hud.status = editor_status(doc, self.tool.selected, message,
+                                       len(self.tool.selection))  # fmt: skip
             hud.help = EDITOR_KEYS if ui.show_help else None
             hud.editor = editor_panel(doc, self.tool, KIND_COLORS, SELECTED_COLOR)
             hud.piece = self.tool.pieces.panel(self.tool)

@@ -228,6 +228,7 @@ def test_shift_click_adds_and_removes_points_and_each_is_highlighted(game):
     click(game, screen(game, 6), shift=True)
     assert tool.selection == {0, 3, 6} and tool.selected == 6
     assert marked() == {0, 3, 6}
+    assert game.res.hud.hud.status.startswith("3 points selected")
     click(game, screen(game, 3), shift=True)
     assert tool.selection == {0, 6} and marked() == {0, 6}
     assert game.document.track == circuit()  # selecting edits nothing
