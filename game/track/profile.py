@@ -15,8 +15,8 @@ Where the arc's ends come together the walls fade: each block shrinks (height an
 together, never below a lip of MIN_LIP) just enough to stay on its own side of the plane through
 the centre line and the arc's middle, so the blocks never overlap each other or the road. For
 the solid to stay one simple closed surface swept from a fixed polygon, the arc's ends never
-quite touch: its angle stops a hair short of 360° (SEAM_GAP between the two lips, about
-0.2° on a 12 m road) while its length stays the width.
+quite touch: its angle stops TUBE_GAP (2 cm) of arc short of 360° — 0.6° on a 12 m road — and
+the two lips there stay at least SEAM_GAP apart, while the arc's length stays the width.
 
 The ring has a fixed layout at every curl (ARC_EDGES road facets, 3 edges per wall, the skin),
 so rings of any curl connect. Every profile edge has its own two vertices: normals are smooth
@@ -36,7 +36,8 @@ DECK_DEPTH = 0.6
 
 ARC_EDGES = 12  # road facets: 30° each on a full tube
 MIN_LIP = 0.005  # metres: the smallest wall (height 0, or faded out): never a zero-area face
-SEAM_GAP = 0.005  # metres kept between the two lips where the arc's ends meet
+SEAM_GAP = 0.005  # metres at least between the two wall blocks where the arc's ends meet
+TUBE_GAP = 2.0 * (MIN_LIP + SEAM_GAP)  # metres of arc a full curl leaves open: room for both
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,7 +103,7 @@ _FRACTION = np.arange(_N + 1) / _N - 0.5  # arc points: a / w
 def arc_angle(curl_rad: np.ndarray, width: np.ndarray) -> np.ndarray:
     """The arc's angle: the curl (0 counts as 1e-12, the flat road's limit), stopped short of
     a full turn by the seam between the lips."""
-    limit = (2.0 * np.pi) * width / (width + 4.0 * (MIN_LIP + SEAM_GAP))
+    limit = (2.0 * np.pi) * width / (width + TUBE_GAP)  # the arc r·(2π − limit) = TUBE_GAP
     return np.minimum(np.maximum(curl_rad, 1e-12), limit)
 
 
