@@ -146,9 +146,10 @@ def _delete(track: Track, o: dict) -> Command:
 def _piece(track: Track, o: dict) -> Command:
     from .pieces import InsertPiece  # the piece geometry is only loaded by scripts that use it
 
-    # The piece itself judges its kind, side and parameters (names, types, ranges).
+    # The piece itself judges which kinds, sides and parameters (names, ranges) there are.
+    kind, side = _text(o["kind"], "kind"), _text(o.get("side", "right"), "side")
     params = {k: v for k, v in o.items() if k not in ("cmd", "kind", "at", "side")}
-    return InsertPiece(o["kind"], _point(track, o, "at"), params, o.get("side", "right"))
+    return InsertPiece(kind, _point(track, o, "at"), params, side)
 
 
 def _checkpoint(track: Track, o: dict) -> Command:

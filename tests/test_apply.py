@@ -16,11 +16,12 @@ from gforce.document import TrackDocument, new_track
 from gforce.drive import run_drive
 from gforce.editor import commands as c
 from gforce.editor.pieces import InsertPiece
-from gforce.editor.script import ScriptError, ScriptRunner
+from gforce.editor.script import SPECS, ScriptError, ScriptRunner
 from gforce.events import EventBus
 from gforce.intents import Key
 from gforce.state import Mode, Status
 from gforce.track.trackfile import dumps_track, load_track, save_track
+from gforce.track.validate import validate
 from tests.ecs_world import HeadlessGame
 from tests.fuzz import examples
 
@@ -165,6 +166,8 @@ REFUSALS = {
                                 "a loop has no 'turns'"),
     "piece side": ({"cmd": "piece", "kind": "loop", "at": -1, "side": "up"},
                    'the side of a piece is "right" or "left"'),
+    "piece kind not a string": ({"cmd": "piece", "kind": ["loop"], "at": -1},
+                                '"kind" must be a string, got ["loop"]'),
     "piece not at a joint": ({"cmd": "piece", "kind": "loop", "at": 2}, "not a joint"),
     "curl out of range": ({"cmd": "curl", "point": 1, "deg": 400},
                           "the curl must be 0 to 360 degrees"),
@@ -343,3 +346,38 @@ def test_undoing_every_line_of_a_random_script_gives_back_the_file(tmp_path, bas
     code, out, _ = apply(tmp_path, base, *kept, *[{"cmd": "undo"}] * steps,
                          *[{"cmd": "redo"}] * steps, out="redone.trk")  # fmt: skip
     assert code == 0 and out.read_text() == edited
+
+
+# --- any line at all: run, or refused in one line ---------------------------------------------
+ANY_VALUE = st.one_of(
+    st.integers(-10, 10), st.floats(-500, 500), st.booleans(), st.none(),
+    st.lists(st.floats(-300, 300), min_size=2, max_size=3),
+    st.sampled_from(["loop", "corkscrew", "helix", "hairpin", "jump", "s-bend", "left", "ice"]),
+    st.lists(st.integers(), max_size=2), st.dictionaries(st.text(max_size=2), st.integers()),
+)  # fmt: skip
+FIELDS = ("point", "to", "deg", "m", "after", "at", "joint", "kind", "side", "segment", "name",
+          "radius", "turns", "length", "bank")  # fmt: skip
+
+
+@st.composite
+def any_line(draw) -> dict:
+    """A command with every field it needs (any JSON value in each), sometimes more."""
+    name = draw(st.sampled_from(list(SPECS)))
+    line = {"cmd": name, **{f: draw(ANY_VALUE) for f in SPECS[name].required}}
+    line.update(draw(st.dictionaries(st.sampled_from(FIELDS), ANY_VALUE, max_size=2)))
+    return line
+
+
+@settings(max_examples=examples(12, 500), deadline=None)
+@given(st.lists(any_line(), min_size=1, max_size=4))
+def test_any_line_runs_or_is_refused_in_one_line_and_the_track_stays_valid(lines):
+    doc = TrackDocument(base_track(), None, EventBus(), Status())
+    runner = ScriptRunner(doc, "s.jsonl")
+    for n, line in enumerate(lines, 1):
+        before = doc.track.copy()
+        try:
+            runner.run_line(json.dumps(line), n)
+        except ScriptError as err:
+            assert str(err).startswith(f"s.jsonl:{n}: ") and "\n" not in str(err)
+            assert doc.track == before  # a refused line changes nothing
+        validate(doc.track)
