@@ -295,3 +295,20 @@ def test_exports_of_curled_tracks_pass_the_independent_checker(tmp_path):
     (tmp_path / "ramp.json").write_text(json.dumps(doc))
     code, out = run_checker(tmp_path / "ramp.glb", tmp_path / "ramp.json")
     assert code == 1 and "no mesh vertex at the road's left edge" in out
+
+
+def test_the_budget_counts_a_curled_mesh_four_times_denser():
+    """A curled ring has four times the triangles: the same mesh budget allows a quarter of the
+    samples, refused before anything is built, in one line."""
+    from gforce.track import budget
+    from gforce.track.build import measure
+    from gforce.track.model import TrackError
+
+    long = circuit(joints=60)
+    for p in long.points:
+        p.pos = tuple(120.0 * np.asarray(p.pos))  # a 45 km circle
+    length, samples = measure(long)
+    assert budget.MAX_CURLED_SAMPLES < samples < budget.MAX_SAMPLES
+    long.points[7].curl = 90.0
+    with pytest.raises(TrackError, match=r"curled cross-sections may have at most 25,000"):
+        measure(long)

@@ -23,13 +23,15 @@ from __future__ import annotations
 import numpy as np
 
 from .model import MAX_ROLL, Track, TrackError
-from .sweep import TRIS_PER_INTERVAL
+from .sweep import ARC, TRIS_PER_INTERVAL
 
 MAX_LENGTH = 100_000.0  # metres: the longest track, circuit or sprint
 MIN_LENGTH = 4.5  # metres: one car length (the car model is 4.3 m long)
 MAX_SEGMENT_LENGTH = 10_000.0  # metres: the sample lattice keeps spacing under 2 m up to here
 MAX_SAMPLES = 100_000  # centre-line samples of the whole track
 MAX_TRIANGLES = MAX_SAMPLES * TRIS_PER_INTERVAL  # the mesh: one strip of triangles per interval
+# A curled cross-section has four times the flat road's triangles a sample: the same mesh budget
+MAX_CURLED_SAMPLES = MAX_TRIANGLES // ARC.tris_per_interval
 
 
 def _km(metres: float) -> str:
@@ -80,7 +82,8 @@ class Tally:
             raise TrackError(f"segments[{k}]: {_km(length)} long; a segment may be at most "
                              f"{_km(MAX_SEGMENT_LENGTH)} (split it)")  # fmt: skip
 
-    def check_totals(self) -> None:
+    def check_totals(self, curled: bool = False) -> None:
+        """`curled`: the track has curled cross-sections (a mesh four times as dense)."""
         lengths = np.asarray(self.lengths)
         total = np.cumsum(lengths)
         if total[-1] > MAX_LENGTH:
@@ -88,12 +91,14 @@ class Tally:
             raise TrackError(f"segments[{k}]: the track is {_km(total[k])} long up to here; "
                              f"a track may be at most {_km(MAX_LENGTH)}")  # fmt: skip
         samples = np.cumsum(self.counts)
-        if samples[-1] > MAX_SAMPLES:
-            k = int(np.searchsorted(samples, MAX_SAMPLES, side="right"))
+        most = MAX_CURLED_SAMPLES if curled else MAX_SAMPLES
+        if samples[-1] > most:
+            k = int(np.searchsorted(samples, most, side="right"))
+            which = "a track with curled cross-sections" if curled else "a track"
             raise TrackError(
                 f"segments[{k}]: the track needs {samples[k]:,} samples up to here "
-                f"({samples[k] / max(total[k], 1e-9):.1f} a metre); a track may have at most "
-                f"{MAX_SAMPLES:,} (fewer tight turns and fast rolls, or a shorter track)"
+                f"({samples[k] / max(total[k], 1e-9):.1f} a metre); {which} may have at most "
+                f"{most:,} (fewer tight turns and fast rolls, or a shorter track)"
             )
         if total[-1] < MIN_LENGTH:
             raise TrackError(f"track: {total[-1]:.2f} m long; a track must be at least "

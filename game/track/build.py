@@ -201,7 +201,11 @@ class TrackGeometry:
             plan.chord = chords[k]
             tally.check_segment(k, plan.length)
             lengths[k], counts[k] = plan.length, plan.intervals
-        tally.check_totals()
+        fresh = set(todo)  # the others' flags are those already built
+        curled = (any(curls(ctrls[k]) for k in todo)
+                  or any(g.curled for k, g in enumerate(self.segments)
+                         if k not in fresh))  # fmt: skip
+        tally.check_totals(curled)
         return plans
 
     def _evaluate(self, plan: SegmentPlan) -> SegmentGeometry:
