@@ -236,6 +236,15 @@ def test_unreadable_inputs_are_one_line_and_exit_1(tmp_path, base, capsys, probl
         assert err[0] == f"{script}:2: not UTF-8 text"
 
 
+def test_an_output_that_cannot_be_written_is_one_line_and_exit_1(tmp_path, base, capsys):
+    folder = tmp_path / "taken"
+    folder.mkdir()
+    code, _, _ = apply(tmp_path, base, GOOD, out="taken")
+    err = capsys.readouterr().err.splitlines()
+    assert code == 1 and len(err) == 1 and err[0].startswith(f"{folder}: cannot save: ")
+    assert folder.is_dir() and not any(folder.iterdir())
+
+
 @pytest.mark.parametrize("argv", [["apply"], ["apply", "new", "s.jsonl"],
                                   ["apply", "new", "-o", "x.trk"]])  # fmt: skip
 def test_usage_errors_exit_2(argv, capsys):
