@@ -17,9 +17,8 @@ GRID_KEY, ANGLE_KEY, TOP_KEY = "g", "h", "t"
 CURL_KEY, WALLS_KEY, SURFACE_KEY = "u", "j", "v"
 POINT_KEYS = (CURL_KEY, WALLS_KEY, SURFACE_KEY) + CONFIRM  # these need a selected point
 KEY_ROWS = [  # the F1 help's rows for these keys
-    ("G  /  H  /  T", "grid snap (off, 1 m, 5 m) / angle snap 15° / top view"),
+    ("G  H  T  /  U  J  V", "snap to grid, angles; top view / curl, walls, surface"),
     ("Enter, click a value", "type it in the panel (Up Down: field, Esc cancels)"),
-    ("U  /  J  /  V", "curl 0·180·360 / wall heights / segment surface (Shift: back)"),
 ]
 
 
