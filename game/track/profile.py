@@ -2,11 +2,13 @@
 
 The road is an arc of angle `curl` whose length is the width, centred on the centre line and
 bending toward the road's up: 0 is the flat road, 180 a half-pipe, 360 a tube. In the frame's
-(right, up) plane the arc point at arc length a from the centre (−w/2 ≤ a ≤ w/2) is
+(right, up) plane, as a complex number x + iy, the arc point at arc length a from the centre
+(−w/2 ≤ a ≤ w/2) is
 
-    φ = curl · a / w,   x = a · sin(φ)/φ,   y = a · (φ/2) · (sin(φ/2)/(φ/2))²
+    φ = curl · a / w,   x + iy = 2r · sin(φ/2) · e^(iφ/2)   with the radius r = w / curl
 
-(r·sin φ and r·(1 − cos φ) for the radius r = w / curl, written so that curl 0 is exact). The
+(that is r·sin φ + i·r·(1 − cos φ), without its cancellation near φ = 0; a curl of 0 counts
+as 1e-12 radians, which puts the flat road's points where they belong to well under 1e-9 m). The
 deck under it is an outer skin offset by the deck depth along the arc's normals, so a tube is a
 thick-walled pipe. Each wall is the flat road's wall block in the frame of its arc end: it
 stands perpendicular to the road there and keeps its shape as the curl changes.
