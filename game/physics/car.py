@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gforce.track.profile import TUBE_GAP
 from gforce.track.sweep import ROAD, WALL
 
 from . import collision as col
@@ -35,7 +36,7 @@ from .surfaces import Surface
 from .world import World
 
 WALL_EVENT_SPEED = 0.3  # m/s into a wall: slower contacts are scraping, not hits
-SEAM_STEP = 0.03  # m aside that a crest probe finding no road is retried (wider than a seam)
+SEAM_STEP = 1.5 * TUBE_GAP  # m aside that a crest probe finding no road is retried: past a seam
 
 
 @dataclass
