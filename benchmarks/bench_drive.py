@@ -10,7 +10,8 @@ read as "so many numpy calls".
 `--curled` instead times the shipped version-2 tracks (pipe.trk: half-pipe and tube;
 surfaces.trk) against default.trk, a version-1 track, in the same run: each drives the same
 number of steps, in turns, a few rounds, and the fastest round of each counts. Prints each
-track's milliseconds per step and its ratio to the version-1 track's.
+track's milliseconds per step and the time to build its physics world (at a race's start), each
+with its ratio to the version-1 track's.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from gforce import sim as sim_module  # noqa: E402
 from gforce.physics.autopilot import Autopilot  # noqa: E402
+from gforce.physics.world import World  # noqa: E402
 from gforce.race import Race  # noqa: E402
 from gforce.sim import DT, RaceSim  # noqa: E402
 from gforce.track.build import TrackGeometry  # noqa: E402
@@ -97,22 +99,29 @@ def run(path: str, laps: int, boost: bool) -> dict:
 CURLED = ("default.trk", "pipe.trk", "surfaces.trk")  # the first is the baseline
 
 
-def step_cost(path: Path, steps: int) -> float:
-    """Milliseconds per step of the autopilot's race on the track, over its first steps."""
-    sim = RaceSim(TrackGeometry(load_track(path)), laps=None, countdown=0.0, autopilot=True)
+def step_cost(path: Path, steps: int) -> tuple[float, float]:
+    """(ms per step of the autopilot's race on the track over its first steps, ms to build
+    the physics world)."""
+    geom = TrackGeometry(load_track(path))
+    start = time.perf_counter()
+    world = World(geom)
+    build = time.perf_counter() - start
+    sim = RaceSim(geom, laps=None, countdown=0.0, autopilot=True, world=world)
     sim.step()  # the autopilot plans on its first step: not part of the cost of a step
     start = time.perf_counter()
     for _ in range(steps):
         sim.step()
-    return 1e3 * (time.perf_counter() - start) / steps
+    return 1e3 * (time.perf_counter() - start) / steps, 1e3 * build
 
 
-def compare(names: tuple[str, ...], steps: int, rounds: int) -> dict[str, float]:
-    """Fastest ms per step of each track over `rounds` rounds, the tracks taking turns."""
-    best = {name: float("inf") for name in names}
+def compare(names: tuple[str, ...], steps: int, rounds: int) -> dict[str, tuple[float, float]]:
+    """Fastest (ms per step, world build ms) of each track over `rounds` rounds, the tracks
+    taking turns."""
+    best = {name: (float("inf"), float("inf")) for name in names}
     for _ in range(rounds):
         for name in names:
-            best[name] = min(best[name], step_cost(ROOT / "tracks" / name, steps))
+            cost = step_cost(ROOT / "tracks" / name, steps)
+            best[name] = (min(best[name][0], cost[0]), min(best[name][1], cost[1]))
     return best
 
 
@@ -129,13 +138,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.curled:
         best = compare(CURLED, args.steps, args.rounds)
-        base = best[CURLED[0]]
+        step0, build0 = best[CURLED[0]]
         if args.json:
-            print(json.dumps({"ms_per_step": best,
-                              "ratio": {k: v / base for k, v in best.items()}}))  # fmt: skip
+            print(json.dumps({name: {"ms_per_step": ms, "step_ratio": ms / step0,
+                                     "world_ms": wm, "world_ratio": wm / build0}
+                              for name, (ms, wm) in best.items()}))  # fmt: skip
         else:
-            for name, ms in best.items():
-                print(f"{name:14} {ms:.3f} ms per step, {ms / base:.2f}× {CURLED[0]}")
+            for name, (ms, wm) in best.items():
+                print(f"{name:14} {ms:.3f} ms per step ({ms / step0:.2f}×), world built in "
+                      f"{wm:.0f} ms ({wm / build0:.2f}×) against {CURLED[0]}")  # fmt: skip
         return 0
     op = numpy_op_cost()
     r = run(args.track, args.laps, args.boost)
