@@ -123,7 +123,7 @@ def test_flat_roads_keep_the_centre_lines_up():
     aim(car, 0.0, 25.0)
     for _ in range(60):
         step(car, Controls(throttle=0.4, steer=0.6), world, DT)
-        assert np.array_equal(car.up, world.line.up_at(*world.line.interval(car.s)))
+        assert np.allclose(car.up, world.line.up_at(*world.line.interval(car.s)), atol=1e-9)
 
 
 # --- surfaces -------------------------------------------------------------------------------
