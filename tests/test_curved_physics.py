@@ -118,7 +118,11 @@ def test_a_car_on_a_half_pipe_rides_up_the_side_and_stays_on_it():
 
 
 def test_flat_roads_keep_the_centre_lines_up():
-    world = World(TrackGeometry(pt.straight(150.0, WIDTH)))
+    """On a road flat across, the up is the centre line's, interpolated: smooth where the mesh's
+    faces are not (a straight that rolls a quarter turn)."""
+    track = from_hermite([(0, 0, 0), (150, 0, 0)], [(150, 0, 0), (150, 0, 0)], [0.0, 90.0],
+                         [WIDTH, WIDTH], False)  # fmt: skip
+    world = World(TrackGeometry(track))
     car = new_car(world, 10.0)
     aim(car, 0.0, 25.0)
     for _ in range(60):
