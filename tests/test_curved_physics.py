@@ -11,7 +11,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from gforce.physics.autopilot import Autopilot
 from gforce.physics.car import CarParams, Controls, Event, new_car, step
+from gforce.physics.trackline import arc_offset
 from gforce.physics.world import World
 from gforce.sim import RaceSim
 from gforce.track.build import TrackGeometry
@@ -188,16 +190,18 @@ def test_the_autopilot_completes_random_version2_tracks_without_falls(seed):
     assert sim.finished and sim.falls == 0, f"seed {seed}: {sim.steps} steps, {sim.falls} falls"
 
 
-def test_the_autopilot_keeps_to_the_bottom_of_a_half_pipe():
+@pytest.mark.parametrize("lane", [0.0, 4.0])
+def test_the_autopilot_keeps_to_the_bottom_of_a_half_pipe_unless_told(lane):
     world = World(TrackGeometry(curled(pt.straight(150.0, WIDTH), 180.0)))
-    sim = RaceSim(world.geom, laps=1, countdown=0.0, autopilot=True, world=world)
-    sim.step()
-    car = sim.car
-    aim(car, 0.6, car.speed + 20.0)  # thrown up the right side
+    pilot = Autopilot(world.geom, lane=lane)
+    car = new_car(world, 5.0)
+    aim(car, -0.6, 20.0)  # thrown up the left side
     for _ in range(240):
-        sim.step()
+        step(car, pilot.controls(car), world, DT)
     pos, _, up, right, _ = world.line.frame(car.s)
-    assert abs(float((car.position - pos) @ right)) < 0.5 and car.up @ up > 0.99
+    rel = car.position - pos
+    along, _ = arc_offset(float(rel @ right), float(rel @ up), math.pi / WIDTH)
+    assert along == pytest.approx(lane, abs=0.5)  # metres along the arc, right of its bottom
 
 
 def test_the_shipped_curled_tracks_have_what_they_are_for():
