@@ -5,11 +5,13 @@ tested against the view frustum and the haze distance in one numpy expression; v
 that follow each other in a segment's index buffer become one draw call, and the calls go
 front to back so the depth test rejects hidden pixels before they are shaded.
 
-Each segment's road shows its surface (Track.surface(k)) as a layer of the texture array; a
-change of surface between neighbouring segments blends over a metre either side of their
-joint, in the fragment shader, from three layers per draw (the segment's and its neighbours').
+Each segment's road shows its surface (Track.surface(k)) as a layer of the texture array.
+Where neighbouring segments differ, the chunks within BLEND_HALF of their joint are drawn by a
+second program that blends the layers across it (the segment's and its neighbours'): the
+extra texture reads cost only there, since a software renderer pays for both sides of a
+shader's branch.
 Surfaces are read from the track every frame, so a surface edit (which re-meshes nothing)
-shows at once; a version-1 track (all asphalt) samples exactly what it always did.
+shows at once; a version-1 track (all asphalt) is drawn exactly as it always was.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from .textures import CHECKER_LENGTH, LAYER_ROAD, SURFACE_LAYERS
 
 VERTEX = np.dtype([("pos", np.float32, 3), ("normal", np.float32, 3), ("uv", np.float32, 2),
                    ("material", np.float32)])  # fmt: skip
+BLEND_HALF = 1.0  # metres: a change of surface blends this far either side of the joint
 # Albedo multipliers for ROAD, WALL, UNDERSIDE, CAP.
 TINTS = np.array([(1.0, 1.0, 1.0), (0.97, 0.96, 0.94), (0.72, 0.72, 0.74), (0.85, 0.85, 0.85)])
 
@@ -53,6 +56,17 @@ class SegmentGpu:
     mesh: object = None  # the geometry's mesh now in the buffers (kept: identity is the key)
     length: float = 0.0  # metres of centre line
     surfaces: tuple[float, float, float] = (0.0, 0.0, 0.0)  # road layers: own, previous, next
+    head_end: int = 0  # triangles before this are in chunks within BLEND_HALF of the start
+    tail_begin: int = 0  # triangles from this on are in chunks within BLEND_HALF of the end
+
+    def pieces(self, t0: int, t1: int) -> list[tuple[bool, int, int]]:
+        """Triangles t0..t1 as (blend, first, end) ranges: blend where a chunk near a joint
+        meets another surface."""
+        own, prev, after = self.surfaces
+        head = min(t1, self.head_end) if prev != own else t0
+        tail = max(head, self.tail_begin) if after != own else t1
+        parts = [(True, t0, head), (False, max(t0, head), min(t1, tail)), (True, max(t0, tail), t1)]
+        return [p for p in parts if p[2] > p[1]]
 
 
 def surface_layers(track, n: int) -> list[tuple[float, float, float]]:
@@ -71,6 +85,7 @@ class TrackRenderer:
     def __init__(self, textures):
         self.textures = textures
         self.program = Program("track")
+        self.blend_program = Program("track", frag="track_blend.frag")
         self.segments: list[SegmentGpu] = []
         self.pillars = GpuMesh(np.zeros(0, dtype=VERTEX), np.zeros((0, 3), np.uint32))
         self.length = 0.0
@@ -137,6 +152,11 @@ class TrackRenderer:
         last = g.chunks[-1]
         seg.tail_start = last.tri_start + last.tri_count
         seg.tail_count = len(g.mesh.indices) - seg.tail_start
+        length = float(g.samples.length)
+        head = [c for c in g.chunks if c.s0 < BLEND_HALF]
+        seg.head_end = head[-1].tri_start + head[-1].tri_count if head else 0
+        tail = [c.tri_start for c in g.chunks if c.s1 > length - BLEND_HALF]
+        seg.tail_begin = tail[0] if tail else seg.tail_start
 
     def _follow_surfaces(self) -> None:
         """The segments' surface layers, again when the track's surfaces changed."""
@@ -188,32 +208,44 @@ class TrackRenderer:
         self.stats["chunks"] = len(table)
         self._follow_surfaces()
         runs = self.visible_runs(planes, eye, far, table)
-        p = self.program.use()
         GL.glActiveTexture(GL.GL_TEXTURE0)
         GL.glBindTexture(GL.GL_TEXTURE_2D_ARRAY, self.textures.track)
-        p.set_int("u_tex", 0)
-        p.set_vec3_array("u_tint", TINTS)
-        p.set_float("u_length", self.length)
-        p.set_float("u_checker_half", CHECKER_LENGTH * 0.5)
+        pieces = [(k, table.buffers[k].pieces(t0, t1)) for _, k, t0, t1 in runs]
+        blending = any(blend for _, parts in pieces for blend, _, _ in parts)
+        for p in (self.blend_program, self.program) if blending else (self.program,):
+            p.use()
+            p.set_int("u_tex", 0)
+            p.set_vec3_array("u_tint", TINTS)
+            p.set_float("u_length", self.length)
+            p.set_float("u_checker_half", CHECKER_LENGTH * 0.5)
+            p.set_float("u_blend_half", BLEND_HALF)
+        p = self.program
         tails = set()
-        triangles = 0
-        for _, k, t0, t1 in runs:
+        triangles = draws = 0
+        for k, parts in pieces:
             seg = table.buffers[k]
             seg.gpu.bind()
-            p.set_float("u_s_start", seg.s_start)
-            p.set_float("u_seg_length", seg.length)
-            p.set_vec3("u_surfaces", seg.surfaces)
-            seg.gpu.draw(first=t0 * 3, count=(t1 - t0) * 3)
-            triangles += t1 - t0
+            for blend, t0, t1 in parts:
+                wanted = self.blend_program if blend else self.program
+                if wanted is not p:
+                    p = wanted.use()
+                p.set_float("u_s_start", seg.s_start)
+                p.set_vec3("u_surfaces", seg.surfaces)
+                if blend:
+                    p.set_float("u_seg_length", seg.length)
+                seg.gpu.draw(first=t0 * 3, count=(t1 - t0) * 3)
+                triangles += t1 - t0
+                draws += 1
             if seg.tail_count and k not in tails:
                 tails.add(k)
                 seg.gpu.draw(first=seg.tail_start * 3, count=seg.tail_count * 3)
         if self.pillars.index_count:
+            p = self.program.use()
             self.pillars.bind()
             p.set_float("u_s_start", 0.0)
             p.set_vec3("u_surfaces", (LAYER_ROAD,) * 3)
             self.pillars.draw()
-        self.stats["draws"] = len(runs) + len(tails) + 1
+        self.stats["draws"] = draws + len(tails) + 1
         self.stats["triangles"] = triangles + self.pillars.index_count // 3
 
     def delete(self) -> None:
@@ -222,3 +254,4 @@ class TrackRenderer:
         self.segments = []
         self.pillars.delete()
         self.program.delete()
+        self.blend_program.delete()
