@@ -171,6 +171,25 @@ def test_the_warning_shows_on_entering_ice_for_a_while_and_ends_off_it():
     assert "ICE" in warning.follow(new, car, 23.0)
 
 
+def test_the_game_warns_as_the_car_sets_off_on_ice_and_stops_off_it(tmp_path):
+    from gforce.track.trackfile import save_track
+
+    from .ecs_world import HeadlessGame
+
+    save_track(straight(("ice", "asphalt", "asphalt")), tmp_path / "ice.trk")
+    game = HeadlessGame(tmp_path / "ice.trk", autopilot=True)
+    seen = []  # (the car's surface, the banner) each frame of the race
+    for _ in range(240):
+        game.frame(dt=0.05)
+        sim = game.res.race.sim
+        if sim.race.running:
+            seen.append((sim.car.surface, game.res.hud.hud.surface_warning))
+        if seen and seen[-1][0] == "asphalt":
+            break
+    assert seen and seen[0] == ("ice", "ICE  ·  LOW GRIP")
+    assert seen[-1] == ("asphalt", None)
+
+
 # --- the tyres' sound --------------------------------------------------------------------------
 def tyre_levels(audio: RecordingBackend) -> dict[str, float]:
     return {name: audio.loops.get(loop, 0.0) for name, loop in synth.TYRE_LOOPS.items()}
