@@ -54,6 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gforce.track.bezier import bernstein
 from gforce.track.model import Track, TrackPoint
 
 from .clipboard import _loop_weights
@@ -80,6 +81,8 @@ MAX_GRADE_DEG = 30.0  # steepest climb of a helix, grade at the joint included
 MAX_SEGMENT_TURN_DEG = 45.0  # an arc is cut into cubics of at most this much turn
 MAX_CIRCUIT_TURN_DEG = 100.0  # a circuit's rest cannot bend back after a piece turning more
 UNROLL_DEG_PER_M = 12.0  # a circuit's redrawn last segment unrolls a corkscrew at most this fast
+CROSSING_CLEARANCE_M = 4.0  # a road may pass over or under a piece with this much room
+OVERLAP_SAMPLES = 16  # per segment, for the test that a piece runs into no other road
 
 
 @dataclass(frozen=True)
@@ -500,6 +503,7 @@ class InsertPiece(_Structural):
         shape = SHAPES[self.kind](params, self.side, point.width, walls)
         knots = piece_knots(shape, frame)
         after = next((k for k, s in enumerate(track.segments) if s[0] == j), None)
+        first = len(track.segments) if after is None else after  # the piece's first segment
         settle = self._carry(track, log, j, after, frame, knots[-1].pos, shape.turn,
                              knots[-1].roll)  # fmt: skip
         end = self._add_piece(track, log, j, knots, shape.stations, after)
@@ -509,6 +513,9 @@ class InsertPiece(_Structural):
             shift = end - j  # the piece's points came in after j
             moved = [i + shift if i > j else i for i in sorted(settle)]
             log.move(track, {i: track.points[i].pos for i in moved}, {end - 1})
+        problem = overlap_problem(track, range(first, first + len(knots) - 1), self.kind)
+        if problem:
+            raise EditRefused(problem)
         self.new_index = end
 
     def _joint(self, track: Track) -> int:
@@ -598,6 +605,44 @@ class InsertPiece(_Structural):
         for m, seg in enumerate(segments):
             log.add_segment(track, k + m, seg)
         return end
+
+
+def _segment_samples(track: Track, ks: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """(len(ks)*OVERLAP_SAMPLES, 3) positions along segments ks, and the width at each."""
+    t = np.linspace(0.0, 1.0, OVERLAP_SAMPLES)
+    pos, width = [], []
+    for k in ks:
+        ctrl = track.segment_controls(k)
+        basis = bernstein(len(ctrl) - 1, t)
+        pos.append(basis @ ctrl[:, :3])
+        width.append(basis @ ctrl[:, 4])
+    return np.concatenate(pos), np.concatenate(width)
+
+
+def overlap_problem(track: Track, piece: range, kind: str) -> str | None:
+    """A piece must not run into another part of the road (the rules of a build see only
+    each stretch of road by itself): where its centre line comes within the two roads' half
+    widths of another segment's, across and with less than CROSSING_CLEARANCE_M between
+    them in height, it is refused. The segments either side of the piece join it there."""
+    n = len(track.segments)
+    beside = {piece.start - 1, piece.stop}
+    if track.closed:
+        beside = {k % n for k in beside}
+    others = [k for k in range(n) if k not in piece and k not in beside]
+    if not others:
+        return None
+    a, wa = _segment_samples(track, list(piece))
+    b, wb = _segment_samples(track, others)
+    d = a[:, None, :] - b[None, :, :]
+    across = np.hypot(d[..., 0], d[..., 2])
+    hit = (across < 0.5 * (wa[:, None] + wb[None, :])) & (np.abs(d[..., 1]) < CROSSING_CLEARANCE_M)
+    if not hit.any():
+        return None
+    i, m = np.unravel_index(int(np.argmax(hit)), hit.shape)
+    where = ", ".join(f"{c:.0f}" for c in b[m])
+    k = others[m // OVERLAP_SAMPLES]
+    return (f"the {kind} would run into the road of segment {k} at ({where}): place it "
+            "elsewhere, or change its size or side")
 
 
 def _unroll(track: Track, log: _Log, closing: list[int]) -> None:

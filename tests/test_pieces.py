@@ -391,3 +391,16 @@ def test_p_on_a_circuit_with_nothing_selected_asks_for_a_joint(tmp_path):
     game.res.tool.selected = 4  # a handle of segment 1: the piece goes at its end
     game.key("p")
     assert game.res.hud.hud.piece.title == "LOOP at point 6"
+
+
+def test_a_piece_that_would_run_into_the_road_is_refused():
+    """A right loop, then a left loop from its exit: the second would share the first's top.
+    The rules of a build see each stretch of road alone; the piece itself refuses."""
+    doc = document(oval())
+    end = doc.track.joints()[-1]
+    assert doc.apply(InsertPiece("loop", end, {}, "right"))
+    before = dumps_track(doc.track)
+    assert not doc.apply(InsertPiece("loop", -3, {}, "left"))
+    assert "would run into the road of segment" in doc.status.current()
+    assert dumps_track(doc.track) == before
+    assert check_track(doc.geometry) == []
