@@ -257,13 +257,17 @@ def test_incremental_rebuild_equals_a_fresh_build(tr, data):
         seg = tr.segments[k]
         i = seg[data.draw(st.integers(0, len(seg) - 1))]
         p = tr.points[i]
+        old = (p.pos, p.roll, p.width)
         p.roll += data.draw(st.floats(-20, 20))
         p.width = min(200.0, max(1.0, p.width + data.draw(st.floats(-2, 2))))
         j = seg.index(i)
         if len(seg) >= 5 and 2 <= j <= len(seg) - 3:  # interior, not a handle: G1 stays
             dy = data.draw(st.floats(-3, 3))
             p.pos = (p.pos[0], p.pos[1] + dy, p.pos[2])
-        geom.rebuild(set(tr.segments_of_point(i)))
+        try:
+            geom.rebuild(set(tr.segments_of_point(i)))
+        except TrackError:  # a rule refused the edit (a fold...): the geometry is unchanged
+            p.pos, p.roll, p.width = old
     fresh = TrackGeometry(tr)
     a, b = geom.centerline(), fresh.centerline()
     for name in ("position", "tangent", "up", "right", "s"):
