@@ -7,7 +7,14 @@ from gforce import medals
 medals.set_background(False)
 
 import os  # noqa: E402
+import sys  # noqa: E402
 import tempfile  # noqa: E402
+
+# Compile every module once for the whole run: with PYTHONDONTWRITEBYTECODE set, each xdist
+# worker would rewrite every test module's asserts again, and each game the tests launch in
+# a subprocess would compile the whole package again (seconds of CPU each time).
+sys.dont_write_bytecode = False
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 
 # The game's files (tracks, best times, autosaves, settings, caches) go to a folder of this
 # run, never the user's, unless a test sets its own; each xdist worker makes its own.

@@ -651,7 +651,7 @@ def tracks(draw) -> Track:
     return track
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(30, 60), deadline=None)
 @given(tracks())
 def test_random_tracks_are_valid(track):
     assert_smooth(track)
@@ -671,7 +671,7 @@ def cubic_joints(track: Track) -> list[tuple[int, int, int]]:
 offsets = st.tuples(*[st.floats(-15.0, 15.0)] * 3)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(30, 80), deadline=None)
 @given(tracks(), st.data())
 def test_handle_moves_turn_the_opposite_handle(track, data):
     joints = cubic_joints(track)
@@ -690,7 +690,7 @@ def test_handle_moves_turn_the_opposite_handle(track, data):
     assert_smooth(track)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(30, 80), deadline=None)
 @given(tracks(), st.data())
 def test_joint_moves_carry_both_handles(track, data):
     joints = cubic_joints(track)
@@ -754,7 +754,7 @@ def random_command(data, track: Track):
     return kind, None
 
 
-@settings(max_examples=examples(60, 250), deadline=None,
+@settings(max_examples=examples(30, 250), deadline=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(st.one_of(tracks(), any_tracks), st.data())
 def test_random_edits_keep_the_track_valid_and_undo_exactly(track, data):

@@ -21,6 +21,7 @@ from gforce.gfx import scene  # noqa: E402
 from gforce.gfx.camera import Camera  # noqa: E402
 from gforce.gfx.menu_layout import menu_layout  # noqa: E402
 from gforce.gfx.textfit import ELLIPSIS, fit_text  # noqa: E402
+from tests.fuzz import examples
 
 RESTORE = "Restore unsaved work on 'A very long track name indeed' from 14:05?"
 OVERWRITE = "Very Long Name.trk exists: overwrite it?"
@@ -121,7 +122,7 @@ def fake_advances(text: str, px: int) -> np.ndarray:
 words = st.text("abcdefghijklmnopqrstuvwxyzABCDEFGHIJ0123456789_.:'?", min_size=1, max_size=14)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(100, 300), deadline=None)
 @given(st.lists(words, min_size=1, max_size=14).map(" ".join), st.floats(60.0, 900.0),
        st.integers(20, 60), st.integers(8, 30), st.sampled_from([1, 2]),
        st.sampled_from(["end", "middle"]))  # fmt: skip

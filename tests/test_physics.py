@@ -16,6 +16,7 @@ from gforce.physics.car import CarParams, CarState, Controls, new_car, place, st
 from gforce.physics.spatial import ChunkIndex
 from gforce.physics.world import World
 from tests import physics_tracks as pt
+from tests.fuzz import examples
 
 DT = 1.0 / 120.0
 TOP = CarParams().top_speed
@@ -186,7 +187,7 @@ def crossed_deck(p0: np.ndarray, p1: np.ndarray) -> bool:
     return 89.5 < math.hypot(x[0], x[2]) < 110.5
 
 
-@settings(max_examples=250, deadline=None)
+@settings(max_examples=examples(100, 250), deadline=None)
 @given(
     angle=st.floats(0, 2 * np.pi),
     radial=st.floats(-9.0, 9.0),
@@ -214,7 +215,7 @@ def test_nothing_tunnels_through_the_road(ring_world, angle, radial, height, bel
         assert 90.0 - 1e-6 < math.hypot(car.position[0], car.position[2]) < 110.0 + 1e-6
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=examples(50, 100), deadline=None)
 @given(s=st.floats(0, 600), lateral=st.floats(-8, 8), heading=st.floats(0, 2 * np.pi),
        factor=st.floats(1.0, 10.0))  # fmt: skip
 def test_walls_hold_at_ten_times_top_speed(ring_world, s, lateral, heading, factor):

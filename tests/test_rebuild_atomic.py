@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from gforce.track.build import TrackGeometry
 from gforce.track.model import TrackError
 from gforce.track.trackfile import load_track
+from tests.fuzz import examples
 
 TRACKS = sorted((Path(__file__).resolve().parent.parent / "tracks").glob("*.trk"))
 SEGMENT_ARRAYS = ("right", "up", "base_sign", "rings")
@@ -74,7 +75,7 @@ far_move = st.tuples(
 
 
 @pytest.mark.parametrize("name", [p.name for p in TRACKS])
-@settings(max_examples=6, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=examples(3, 12), deadline=None, suppress_health_check=list(HealthCheck))
 @given(moves=st.lists(far_move, min_size=1, max_size=4))
 def test_refused_far_moves_leave_the_geometry_as_it_was(shipped, name, moves):
     track = shipped[name].copy()

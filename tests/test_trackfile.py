@@ -22,6 +22,7 @@ from gforce.track.trackfile import (
     save_track,
 )
 from gforce.track.validate import clean_text, validate
+from tests.fuzz import examples
 
 SRC = "t.trk"
 
@@ -684,7 +685,8 @@ def mutate_bytes(data, raw: bytes) -> bytes:
     return raw[:at] + bytes([data.draw(st.integers(0, 255))]) + raw[at:]
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(150, 400), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.data())
 def test_any_single_mutation_loads_or_gives_one_line(data):
     if data.draw(st.booleans()):
