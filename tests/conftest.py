@@ -19,3 +19,7 @@ os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 # The game's files (tracks, best times, autosaves, settings, caches) go to a folder of this
 # run, never the user's, unless a test sets its own; each xdist worker makes its own.
 os.environ.setdefault("GFORCE_DATA_DIR", tempfile.mkdtemp(prefix="gforce-test-data-"))
+# Caches (textures, thumbnails, author times) are shared by the worker's tests, even those
+# with a data folder of their own: each game a test launches would otherwise make the road
+# textures again (a second of numpy). A test of a cache sets its own GFORCE_CACHE_DIR.
+os.environ.setdefault("GFORCE_CACHE_DIR", tempfile.mkdtemp(prefix="gforce-test-cache-"))

@@ -269,7 +269,7 @@ def test_the_readme_example_builds_a_circuit_the_autopilot_completes(tmp_path, c
     assert max(p.pos[1] for p in track.points) > 30.0  # over the top of the loop
     assert max(p.roll for p in track.points) >= 360.0  # a whole turn of the corkscrew
     capsys.readouterr()
-    assert run_drive(out) == 0
+    assert run_drive(out, boost=True) == 0  # the game's autopilot: it boosts
     assert "completed" in capsys.readouterr().out
 
 

@@ -195,11 +195,11 @@ def test_shipped_tracks_clean(path, boost):
     assert got == {"finished": True, "events": {}}
 
 
-@pytest.mark.parametrize("make", [pt.oval, pt.figure_eight], ids=["oval", "eight"])
-def test_narrow_tracks_clean(make):
-    """2.5 m between the walls for a car 1.8 m wide: the autopilot keeps to the line."""
-    assert autopilot_run(pt.build(make(width=2.5)), boost=True) == {"finished": True,
-                                                                   "events": {}}  # fmt: skip
+def test_narrow_tracks_clean():
+    """2.5 m between the walls for a car 1.8 m wide: the autopilot keeps to the line (a figure
+    of eight turns both ways)."""
+    assert autopilot_run(pt.build(pt.figure_eight(width=2.5)), boost=True) == {
+        "finished": True, "events": {}}  # fmt: skip
 
 
 @settings(max_examples=examples(2, 20), deadline=None, database=None,

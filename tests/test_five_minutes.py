@@ -154,7 +154,7 @@ def test_a_circuit_with_a_loop_a_corkscrew_and_a_banked_hairpin_in_forty_actions
     assert saved is not None and saved.is_file() and not user.document.dirty, user.status()
     assert user.actions <= MAX_ACTIONS, user.actions
     assert cli.main(["check", str(saved)]) == 0
-    assert run_drive(saved) == 0
+    assert run_drive(saved, boost=True) == 0  # the game's autopilot: it boosts
 
 
 def assert_has_loop_corkscrew_and_banked_hairpin(track: Track) -> None:

@@ -23,10 +23,11 @@ from gforce.race import Lap
 from gforce.state import Mode
 from gforce.systems.race import RaceState, race_hud
 from gforce.track.build import TrackGeometry
-from gforce.track.trackfile import load_track
+from gforce.track.trackfile import dumps_track, load_track
 from gforce.track.verify import check_track
 
 from .ecs_world import HeadlessGame
+from .test_sim import short_sprint
 
 TRACKS = resources.shipped_tracks_dir()
 
@@ -253,7 +254,10 @@ def test_a_race_finishes_and_the_editor_saves_in_vain_on_an_unwritable_data_fold
     blocker = tmp_path / "not-a-folder"
     blocker.write_text("a file where the data folder should be")
     monkeypatch.setenv("GFORCE_DATA_DIR", str(blocker / "data"))  # every write: ENOTDIR
-    game = HeadlessGame(TRACKS / "sprint.trk", autopilot=True)
+    short = tmp_path / "short.trk"  # a shipped-like sprint, short: the race is not the point
+    (short).write_text(dumps_track(short_sprint(120.0)), encoding="utf-8")
+    monkeypatch.setattr(resources, "shipped_tracks_dir", lambda: tmp_path)  # save asks a name
+    game = HeadlessGame(short, autopilot=True)
     for _ in range(900):
         game.frame(dt=0.1)
         if race(game).finished:

@@ -24,6 +24,7 @@ from .physics_tracks import oval
 def fresh(tmp_path, monkeypatch):
     """An empty user folder, no times remembered, and the background allowed."""
     monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path / "data"))
+    monkeypatch.setenv("GFORCE_CACHE_DIR", str(tmp_path / "data" / "cache"))  # its own
     medals._times.reset()
     monkeypatch.setattr(medals._computer, "enabled", True)
     yield

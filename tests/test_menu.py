@@ -27,6 +27,7 @@ SHIPPED = resources.shipped_tracks()
 @pytest.fixture(autouse=True)
 def data_dir(tmp_path, monkeypatch):
     monkeypatch.setenv("GFORCE_DATA_DIR", str(tmp_path / "data"))
+    monkeypatch.setenv("GFORCE_CACHE_DIR", str(tmp_path / "data" / "cache"))  # its own
     return tmp_path / "data"
 
 
