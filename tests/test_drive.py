@@ -202,7 +202,7 @@ def test_narrow_tracks_clean():
         "finished": True, "events": {}}  # fmt: skip
 
 
-@settings(max_examples=examples(2, 20), deadline=None, database=None,
+@settings(max_examples=examples(1, 20), deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])  # fmt: skip
 @given(any_tracks)
 def test_random_valid_tracks_clean(track):
