@@ -166,18 +166,21 @@ def sweep(position, right, up, width, s, cap_start=False, cap_end=False, curl=No
             (tris + count).astype(np.uint32),
         ))  # fmt: skip
         count += len(_CORNERS)
+    return _assemble(parts), rings
+
+
+def _assemble(parts: list[tuple]) -> Mesh:
+    """One mesh of the strip and its caps: (positions, normals, uv, material, indices) each."""
     if len(parts) == 1:  # no caps: no concatenation
         pos, nrm, tex, material, indices = parts[0]
-        mesh = Mesh(pos.astype(np.float32), nrm.astype(np.float32), tex, material, indices)
-    else:
-        mesh = Mesh(
-            np.concatenate([p[0] for p in parts]).astype(np.float32),
-            np.concatenate([p[1] for p in parts]).astype(np.float32),
-            np.concatenate([p[2] for p in parts]).astype(np.float32),
-            np.concatenate([p[3] for p in parts]).astype(np.uint8),
-            np.concatenate([p[4] for p in parts]).astype(np.uint32),
-        )
-    return mesh, rings
+        return Mesh(pos.astype(np.float32), nrm.astype(np.float32), tex, material, indices)
+    return Mesh(
+        np.concatenate([p[0] for p in parts]).astype(np.float32),
+        np.concatenate([p[1] for p in parts]).astype(np.float32),
+        np.concatenate([p[2] for p in parts]).astype(np.float32),
+        np.concatenate([p[3] for p in parts]).astype(np.uint8),
+        np.concatenate([p[4] for p in parts]).astype(np.uint32),
+    )
 
 
 def _corner_positions(position, right, up, width) -> np.ndarray:
@@ -218,14 +221,4 @@ def _sweep_arc(position, right, up, width, s, cap_start, cap_end, curl, walls):
             (tris + count).astype(np.uint32),
         ))  # fmt: skip
         count += len(corners)
-    if len(parts) == 1:  # no caps: no concatenation
-        pos, nrm, tex, material, indices = parts[0]
-        return Mesh(pos.astype(np.float32), nrm.astype(np.float32), tex, material, indices), rings
-    mesh = Mesh(
-        np.concatenate([p[0] for p in parts]).astype(np.float32),
-        np.concatenate([p[1] for p in parts]).astype(np.float32),
-        np.concatenate([p[2] for p in parts]).astype(np.float32),
-        np.concatenate([p[3] for p in parts]).astype(np.uint8),
-        np.concatenate([p[4] for p in parts]).astype(np.uint32),
-    )
-    return mesh, rings
+    return _assemble(parts), rings
