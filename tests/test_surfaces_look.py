@@ -291,7 +291,8 @@ def test_v2_exports_pass_the_independent_checker_with_their_materials(v2_exports
     _, out = v2_exports
     checker = load_checker()
     paths = [str(out / f"straight{suffix}") for suffix in (".obj", ".glb", ".json")]
-    closed, surfaces = checker.closed_by_stem(paths), checker.surfaces_by_stem(paths)
+    docs = checker.centerlines_by_stem(paths)
+    closed, surfaces = checker.closed_by_stem(docs), checker.surfaces_by_stem(docs)
     assert surfaces == {str(out / "straight"): {"asphalt", "ice", "boost"}}
     for path in paths:
         assert checker.check_file(path, closed, surfaces)[0] == [], path

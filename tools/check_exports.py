@@ -688,50 +688,46 @@ def _suffix(path: str) -> str:
     return path[len(_stem(path)) :].lower()
 
 
-def closed_by_stem(paths: list[str]) -> dict[str, bool]:
-    """`closed` from each readable centre line, so a mesh of the same name is checked with it."""
+def centerlines_by_stem(paths: list[str]) -> dict[str, dict]:
+    """Each readable centre line among `paths`, by stem: read once, then checked against the
+    mesh of the same name (its loop, its surfaces, its curl)."""
     out = {}
     for path in paths:
         if _suffix(path) == ".json":
             try:
-                doc = load_centerline(path)
+                out[_stem(path)] = load_centerline(path)
             except Unreadable:
                 continue
-            if isinstance(doc.get("closed"), bool):
-                out[_stem(path)] = doc["closed"]
     return out
 
 
-def surfaces_by_stem(paths: list[str]) -> dict[str, set[str]]:
-    """The surfaces of each readable centre line, which a mesh of the same name must match."""
+def closed_by_stem(docs: dict[str, dict]) -> dict[str, bool]:
+    """`closed` of each centre line, so a mesh of the same name is checked with it."""
+    return {stem: doc["closed"] for stem, doc in docs.items()
+            if isinstance(doc.get("closed"), bool)}  # fmt: skip
+
+
+def surfaces_by_stem(docs: dict[str, dict]) -> dict[str, set[str]]:
+    """The surfaces of each centre line, which a mesh of the same name must match."""
     out = {}
-    for path in paths:
-        if _suffix(path) == ".json":
-            try:
-                names = centerline_surfaces(load_centerline(path))
-            except Unreadable:
-                continue
-            if names is not None:
-                out[_stem(path)] = names
+    for stem, doc in docs.items():
+        names = centerline_surfaces(doc)
+        if names is not None:
+            out[stem] = names
     return out
 
 
-def sections_by_stem(paths: list[str]) -> dict[str, dict]:
+def sections_by_stem(docs: dict[str, dict]) -> dict[str, dict]:
     """Each valid centre line with its curl, so a mesh of the same name is checked against it."""
     out = {}
-    for path in paths:
-        if _suffix(path) == ".json":
-            try:
-                doc = load_centerline(path)
-            except Unreadable:
-                continue
-            cl, problems = centerline_arrays(doc)
-            try:
-                curl = np.asarray(doc["curl"], dtype=np.float64)
-            except (KeyError, TypeError, ValueError):
-                continue
-            if not problems and curl.shape == cl["s"].shape and np.isfinite(curl).all():
-                out[_stem(path)] = dict(cl, curl=curl)
+    for stem, doc in docs.items():
+        cl, problems = centerline_arrays(doc)
+        try:
+            curl = np.asarray(doc["curl"], dtype=np.float64)
+        except (KeyError, TypeError, ValueError):
+            continue
+        if not problems and curl.shape == cl["s"].shape and np.isfinite(curl).all():
+            out[stem] = dict(cl, curl=curl)
     return out
 
 
@@ -796,9 +792,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("files", nargs="+", help="exported .obj, .glb and centre-line .json files")
     args = parser.parse_args(argv)
-    closed = closed_by_stem(args.files)
-    surfaces = surfaces_by_stem(args.files)
-    sections = sections_by_stem(args.files)
+    docs = centerlines_by_stem(args.files)
+    closed, surfaces = closed_by_stem(docs), surfaces_by_stem(docs)
+    sections = sections_by_stem(docs)
     failed = False
     for path in args.files:
         problems, note = check_file(path, closed, surfaces, sections)
