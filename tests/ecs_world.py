@@ -22,6 +22,17 @@ class HeadlessGame:
         self.res: Resources = make_resources(document, mode, autopilot=autopilot)
         self.systems = build_world(self.res)
 
+    @classmethod
+    def editing_new_track(cls, folder: Path) -> HeadlessGame:
+        """The editor on the new track (Ctrl+N's), saved in `folder`: opening it is quicker than
+        the default circuit's."""
+        from gforce.document import new_track
+        from gforce.track.trackfile import save_track
+
+        path = folder / "new.trk"
+        save_track(new_track(), path)
+        return cls(path, mode=Mode.EDITOR)
+
     @property
     def document(self) -> TrackDocument:
         return self.res.document

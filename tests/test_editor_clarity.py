@@ -18,10 +18,8 @@ from gforce.gfx.camera import OrbitCamera
 from gforce.gfx.editor_overlay import SMALLEST, marker_scale
 from gforce.gfx.scene import Lines, Markers
 from gforce.intents import PointerDown, PointerMove, PointerUp
-from gforce.state import Mode
 from gforce.systems.editor_clarity import WARNING_COLOR, DragWarning, marker_sizes
 from gforce.systems.render import KIND_COLORS, SELECTED_COLOR, editor_overlays
-from gforce.track.trackfile import save_track
 from gforce.track.validate import validate
 
 from .ecs_world import HeadlessGame
@@ -33,9 +31,7 @@ KINDS = [PointKind.END, PointKind.HANDLE, PointKind.HANDLE, PointKind.END]
 
 @pytest.fixture(scope="module")
 def world(tmp_path_factory):
-    path = tmp_path_factory.mktemp("clarity") / "small.trk"
-    save_track(new_track(), path)
-    return HeadlessGame(path, Mode.EDITOR)
+    return HeadlessGame.editing_new_track(tmp_path_factory.mktemp("clarity"))
 
 
 @pytest.fixture

@@ -18,8 +18,6 @@ from gforce.editor.property_panel import FIELDS, PropertyPanel, command_for
 from gforce.editor.snapping import ANGLE_STEP, Snapping, snap_heading, snap_to_grid
 from gforce.gfx.editor_overlay import panel_layout
 from gforce.intents import Key, PointerDown, PointerMove, PointerUp
-from gforce.state import Mode
-from gforce.track.trackfile import save_track
 
 from .ecs_world import HeadlessGame
 from .fuzz import examples
@@ -30,9 +28,7 @@ HANDLE, END = 2, 3  # new_track(): points 0 and 3 are its ends, 1 and 2 the hand
 
 @pytest.fixture(scope="module")
 def world(tmp_path_factory):
-    path = tmp_path_factory.mktemp("precision") / "small.trk"
-    save_track(new_track(), path)
-    return HeadlessGame(path, Mode.EDITOR)
+    return HeadlessGame.editing_new_track(tmp_path_factory.mktemp("precision"))
 
 
 @pytest.fixture

@@ -314,13 +314,9 @@ def test_random_piece_sequences_give_valid_track_or_clean_refusals(closed, seque
 # --- placing a piece from the keyboard ---------------------------------------------------------
 @pytest.fixture
 def editor(tmp_path):
-    from gforce.state import Mode
-    from gforce.track.trackfile import save_track
     from tests.ecs_world import HeadlessGame
 
-    path = tmp_path / "new.trk"
-    save_track(new_track(), path)
-    return HeadlessGame(path, mode=Mode.EDITOR)
+    return HeadlessGame.editing_new_track(tmp_path)
 
 
 def loop_top(track: Track) -> float:

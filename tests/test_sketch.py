@@ -35,10 +35,9 @@ from gforce.editor.sketch import (  # noqa: E402
 from gforce.editor.sketch_command import Sketch  # noqa: E402
 from gforce.events import EventBus  # noqa: E402
 from gforce.intents import PointerDown, PointerMove, PointerUp  # noqa: E402
-from gforce.state import Mode, Status  # noqa: E402
+from gforce.state import Status  # noqa: E402
 from gforce.track.build import TrackGeometry  # noqa: E402
 from gforce.track.model import Track, TrackPoint  # noqa: E402
-from gforce.track.trackfile import save_track  # noqa: E402
 from gforce.track.validate import validate  # noqa: E402
 from tests.ecs_world import HeadlessGame  # noqa: E402
 from tests.fuzz import examples  # noqa: E402
@@ -300,9 +299,7 @@ def drag(game: HeadlessGame, world_points, end_with_up: bool = True) -> None:
 
 @pytest.fixture
 def editor(tmp_path):
-    small = tmp_path / "small.trk"  # opening is quicker than the default circuit's
-    save_track(new_track(), small)
-    game = HeadlessGame(small, mode=Mode.EDITOR)
+    game = HeadlessGame.editing_new_track(tmp_path)
     game.key("n", ctrl=True)  # the new track's placeholder curve
     game.frame()
     return game
