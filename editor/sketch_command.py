@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gforce.track.model import Track, TrackPoint
+from gforce.track.model import DEFAULT_SURFACE, Track, TrackPoint
 
 from .commands import EditRefused, _Log, _Structural
 
@@ -26,26 +26,9 @@ class Sketch(_Structural):
         self.extend = extend
         self.close = close
         self.new_index: int | None = None  # the last point added (the tool selects it)
-        self._surfaces: tuple[list[str], list[str]] | None = None  # (before, after)
         n = len(self.cubics)
         how = "closed into a circuit" if close else "open"
         self.text = f"Sketch ({'extended' if extend else 'new track'}, {n} segments, {how})"
-
-    def do(self, track: Track) -> None:
-        before = list(track.surfaces)
-        try:
-            super().do(track)
-        except BaseException:
-            track.surfaces = before
-            raise
-        if self._surfaces is None:
-            self._surfaces = (before, list(track.surfaces))
-        track.surfaces = list(self._surfaces[1])
-
-    def undo(self, track: Track) -> None:
-        super().undo(track)
-        if self._surfaces is not None:
-            track.surfaces = list(self._surfaces[0])
 
     def _edit(self, track: Track, log: _Log) -> None:
         if not len(self.cubics):
@@ -53,21 +36,18 @@ class Sketch(_Structural):
         if self.extend:
             if track.closed:
                 raise EditRefused("sketch: the loop is closed, there is no end to extend")
-            kept = len(track.segments)
             joint = track.segments[-1][-1]
             finish = track.segments[0][0] if self.close else None
         else:
-            kept = 0
             self._clear(track, log)
             joint = self._add(track, log, self.cubics[0, 0])
             finish = joint if self.close else None
-        # Segments made here are asphalt: the parallel list is cut to the segments kept.
-        track.surfaces = list(track.surfaces[:kept])
         for k, ctrl in enumerate(self.cubics):
             last = k == len(self.cubics) - 1
             inner = [self._add(track, log, q) for q in ctrl[1:3]]
             end = finish if last and finish is not None else self._add(track, log, ctrl[3])
-            log.add_segment(track, len(track.segments), [joint, *inner, end])
+            log.add_segment(track, len(track.segments), [joint, *inner, end],
+                            DEFAULT_SURFACE)  # segments made here are asphalt
             joint = end
             self.new_index = end
         if self.close:
