@@ -23,9 +23,8 @@ import pygltflib
 
 from gforce.files import write_atomic
 
-from .bezier import bernstein
 from .build import Centerline, TrackGeometry
-from .model import COL_CURL, COL_WALL_L, COL_WALL_R, SURFACES
+from .model import SURFACES
 
 TEXTURE_TILE = 10.0  # metres of track per texture repeat (before fitting it to a closed lap)
 GENERATOR = "GForce"
@@ -54,7 +53,6 @@ def texture_tile(length: float, closed: bool) -> float:
 
 
 def _centerline_fields(cl: Centerline, geom: TrackGeometry) -> dict:
-    curl, walls = cross_sections(geom)
     track = geom.track
     names = np.array(track.surface_list() or [SURFACES[0]])
     return {
@@ -66,24 +64,10 @@ def _centerline_fields(cl: Centerline, geom: TrackGeometry) -> dict:
         "roll": cl.roll.astype(np.float64),
         "width": cl.width.astype(np.float64),
         "segment": cl.segment.astype(np.int64),
-        "curl": curl,
-        "walls": walls,
+        "curl": cl.curl.astype(np.float64),
+        "walls": cl.walls.astype(np.float64),
         "surface": names[cl.segment],
     }
-
-
-def cross_sections(geom: TrackGeometry) -> tuple[np.ndarray, np.ndarray]:
-    """Curl (n,) in degrees and walls (n, 2) in metres (left, right) at each centre-line
-    sample, interpolated by the segment's Bezier weights as roll and width are."""
-    track, n = geom.track, len(geom.segments)
-    parts = []
-    for k, g in enumerate(geom.segments):
-        t = g.samples.t if not track.closed and k == n - 1 else g.samples.t[:-1]
-        ctrl = track.segment_controls(k)[:, [COL_CURL, COL_WALL_L, COL_WALL_R]]
-        # Relative to the first control value: a value constant along the segment is exact.
-        parts.append(ctrl[0] + bernstein(len(ctrl) - 1, t) @ (ctrl - ctrl[0]))
-    values = np.concatenate(parts)
-    return values[:, 0], values[:, 1:]
 
 
 def triangle_surfaces(geom: TrackGeometry) -> np.ndarray:
